@@ -1,0 +1,7 @@
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+file(GLOB cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_executable(isoremesh_cli ${cli_sources})
+set_target_properties(isoremesh_cli PROPERTIES OUTPUT_NAME isoremesh RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+target_link_libraries(isoremesh_cli PRIVATE isoremesh CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt isoremesh_warnings)
+install(TARGETS isoremesh_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,9 @@
+# Each bench/*.cpp is one benchmark program linked to the whole library.
+file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+foreach(src ${bench_sources})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(bench_${name} ${src})
+  target_include_directories(bench_${name} PRIVATE ${PROJECT_SOURCE_DIR}/src)
+  target_link_libraries(bench_${name} PRIVATE isoremesh fmt::fmt isoremesh_warnings)
+  target_compile_definitions(bench_${name} PRIVATE ISOREMESH_SHARED_DIR="${ISOREMESH_SHARED_DIR}")
+endforeach()

@@ -1,0 +1,591 @@
+#include "mesh/halfedge_mesh.h"
+
+#include <fmt/core.h>
+
+#include <algorithm>
+#include <string>
+#include <unordered_map>
+
+#include "isoremesh/errors.h"
+
+namespace isoremesh {
+
+namespace {
+std::uint64_t edge_key(Index a, Index b) {
+  const std::uint64_t lo = std::min(a, b);
+  const std::uint64_t hi = std::max(a, b);
+  return (lo << 32U) | hi;
+}
+}  // namespace
+
+HalfedgeMesh::HalfedgeMesh(Index num_vertices, const std::vector<Triangle>& faces) {
+  vertex_halfedge_.assign(num_vertices, kInvalid);
+  vertex_deleted_.assign(num_vertices, 0);
+  const std::size_t nf = faces.size();
+  face_halfedge_.resize(nf);
+  face_deleted_.assign(nf, 0);
+
+  // Directed face edges, sorted by undirected key, give the edge ids and the pairing.
+  struct Directed {
+    std::uint64_t key;
+    Index from, to, face;
+  };
+  std::vector<Directed> directed;
+  directed.reserve(3 * nf);
+  for (Index f = 0; f < nf; ++f) {
+    const Triangle& t = faces[f];
+    for (std::size_t i = 0; i < 3; ++i) {
+      const Index a = t[i];
+      const Index b = t[(i + 1) % 3];
+      if (a >= num_vertices || a == b) throw InvalidInput(fmt::format("face {} is invalid", f));
+      directed.push_back({edge_key(a, b), a, b, f});
+    }
+  }
+  std::sort(directed.begin(), directed.end(), [](const Directed& x, const Directed& y) {
+    return x.key < y.key || (x.key == y.key && x.face < y.face);
+  });
+  std::vector<Index> face_edge_halfedge(3 * nf);  // half-edge of local edge i of face f
+  auto local_index = [&](const Directed& d) {
+    const Triangle& t = faces[d.face];
+    for (std::size_t i = 0; i < 3; ++i)
+      if (t[i] == d.from) return 3 * static_cast<std::size_t>(d.face) + i;
+    return std::size_t{0};
+  };
+  for (std::size_t k = 0; k < directed.size();) {
+    std::size_t e = k + 1;
+    while (e < directed.size() && directed[e].key == directed[k].key) ++e;
+    if (e - k > 2) {
+      throw InvalidInput(fmt::format("edge ({}, {}) is shared by {} faces (non-manifold)", directed[k].from,
+                                     directed[k].to, e - k));
+    }
+    if (e - k == 2 && directed[k].from == directed[k + 1].from) {
+      throw InvalidInput(fmt::format("edge ({}, {}) is used in the same direction by faces {} and {} "
+                                     "(inconsistent orientation)",
+                                     directed[k].from, directed[k].to, directed[k].face, directed[k + 1].face));
+    }
+    const Index h = new_edge(directed[k].from, directed[k].to);
+    halfedge_face_[h] = directed[k].face;
+    face_edge_halfedge[local_index(directed[k])] = h;
+    if (e - k == 2) {
+      halfedge_face_[h ^ 1U] = directed[k + 1].face;
+      face_edge_halfedge[local_index(directed[k + 1])] = h ^ 1U;
+    }
+    k = e;
+  }
+  for (Index f = 0; f < nf; ++f) {
+    const Index* h = &face_edge_halfedge[3 * static_cast<std::size_t>(f)];
+    set_next(h[0], h[1]);
+    set_next(h[1], h[2]);
+    set_next(h[2], h[0]);
+    face_halfedge_[f] = h[0];
+    for (int i = 0; i < 3; ++i) vertex_halfedge_[from_vertex(h[i])] = h[i];
+  }
+  // Boundary half-edges: link each to the boundary half-edge leaving its to-vertex.
+  std::vector<Index> boundary_out(num_vertices, kInvalid);
+  for (Index h = 0; h < halfedges_size(); ++h) {
+    if (!is_boundary_halfedge(h)) continue;
+    const Index v = from_vertex(h);
+    if (boundary_out[v] != kInvalid)
+      throw InvalidInput(fmt::format("vertex {} is non-manifold (two boundary gaps meet there)", v));
+    boundary_out[v] = h;
+  }
+  for (Index h = 0; h < halfedges_size(); ++h) {
+    if (!is_boundary_halfedge(h)) continue;
+    set_next(h, boundary_out[to_vertex(h)]);
+    vertex_halfedge_[from_vertex(h)] = h;
+  }
+  // Vertex manifoldness: the rotation around v must reach every half-edge leaving v.
+  std::vector<Index> out_degree(num_vertices, 0);
+  for (Index h = 0; h < halfedges_size(); ++h) ++out_degree[from_vertex(h)];
+  for (Index v = 0; v < num_vertices; ++v) {
+    if (vertex_halfedge_[v] == kInvalid) continue;
+    Index count = 0;
+    for_each_outgoing(v, [&](Index) { ++count; });
+    if (count != out_degree[v])
+      throw InvalidInput(fmt::format("vertex {} is non-manifold (its faces form more than one fan)", v));
+  }
+}
+
+Index HalfedgeMesh::new_edge(Index a, Index b) {
+  Index h;
+  if (!free_edges_.empty()) {
+    h = edge_halfedge(free_edges_.back());
+    free_edges_.pop_back();
+  } else {
+    h = halfedges_size();
+    halfedge_vertex_.resize(h + 2);
+    halfedge_next_.resize(h + 2, kInvalid);
+    halfedge_prev_.resize(h + 2, kInvalid);
+    halfedge_face_.resize(h + 2, kInvalid);
+    edge_feature_.push_back(0);
+  }
+  halfedge_vertex_[h] = b;
+  halfedge_vertex_[h ^ 1U] = a;
+  halfedge_face_[h] = kInvalid;
+  halfedge_face_[h ^ 1U] = kInvalid;
+  halfedge_next_[h] = halfedge_next_[h ^ 1U] = kInvalid;
+  halfedge_prev_[h] = halfedge_prev_[h ^ 1U] = kInvalid;
+  edge_feature_[h >> 1U] = 0;
+  return h;
+}
+
+Index HalfedgeMesh::new_face() {
+  if (!free_faces_.empty()) {
+    const Index f = free_faces_.back();
+    free_faces_.pop_back();
+    face_deleted_[f] = 0;
+    --deleted_faces_;
+    return f;
+  }
+  face_halfedge_.push_back(kInvalid);
+  face_deleted_.push_back(0);
+  return faces_size() - 1;
+}
+
+void HalfedgeMesh::delete_edge(Index h) {
+  halfedge_vertex_[h] = halfedge_vertex_[h ^ 1U] = kInvalid;
+  halfedge_face_[h] = halfedge_face_[h ^ 1U] = kInvalid;
+  edge_feature_[h >> 1U] = 0;
+  free_edges_.push_back(h >> 1U);
+}
+
+void HalfedgeMesh::delete_face(Index f) {
+  face_deleted_[f] = 1;
+  face_halfedge_[f] = kInvalid;
+  ++deleted_faces_;
+  free_faces_.push_back(f);
+}
+
+Index HalfedgeMesh::add_vertex() {
+  vertex_halfedge_.push_back(kInvalid);
+  vertex_deleted_.push_back(0);
+  return vertices_size() - 1;
+}
+
+Index HalfedgeMesh::valence(Index v) const {
+  Index n = 0;
+  for_each_outgoing(v, [&](Index) { ++n; });
+  return n;
+}
+
+int HalfedgeMesh::feature_valence(Index v) const {
+  int n = 0;
+  for_each_outgoing(v, [&](Index h) { n += is_feature_edge(h) ? 1 : 0; });
+  return n;
+}
+
+Index HalfedgeMesh::find_halfedge(Index a, Index b) const {
+  const Index start = vertex_halfedge_[a];
+  if (start == kInvalid) return kInvalid;
+  Index h = start;
+  do {
+    if (to_vertex(h) == b) return h;
+    h = ccw_rotated(h);
+  } while (h != start);
+  return kInvalid;
+}
+
+void HalfedgeMesh::adjust_outgoing(Index v) {
+  const Index start = vertex_halfedge_[v];
+  if (start == kInvalid) return;
+  Index h = start;
+  do {
+    if (is_boundary_halfedge(h)) {
+      vertex_halfedge_[v] = h;
+      return;
+    }
+    h = ccw_rotated(h);
+  } while (h != start);
+}
+
+bool HalfedgeMesh::is_flip_ok(Index h) const {
+  if (is_boundary_edge(h)) return false;
+  const Index o = h ^ 1U;
+  const Index a = from_vertex(h);
+  const Index b = to_vertex(h);
+  const Index c = to_vertex(next(h));
+  const Index d = to_vertex(next(o));
+  if (c == d) return false;
+  const auto keeps_degree = [&](Index v) { return is_boundary_vertex(v) ? valence(v) >= 3 : valence(v) >= 4; };
+  if (!keeps_degree(a) || !keeps_degree(b)) return false;
+  return find_halfedge(c, d) == kInvalid;
+}
+
+void HalfedgeMesh::flip(Index h) {
+  const Index h0 = h;
+  const Index h1 = next(h0);
+  const Index h2 = next(h1);
+  const Index o0 = h ^ 1U;
+  const Index o1 = next(o0);
+  const Index o2 = next(o1);
+  const Index a = to_vertex(h2);
+  const Index b = to_vertex(h0);
+  const Index c = to_vertex(h1);
+  const Index d = to_vertex(o1);
+  const Index f1 = face(h0);
+  const Index f2 = face(o0);
+
+  halfedge_vertex_[h0] = d;  // h0: c -> d
+  halfedge_vertex_[o0] = c;  // o0: d -> c
+  set_next(h0, o2);          // f1 = (c, d, b)
+  set_next(o2, h1);
+  set_next(h1, h0);
+  set_next(o0, h2);  // f2 = (d, c, a)
+  set_next(h2, o1);
+  set_next(o1, o0);
+  halfedge_face_[o2] = f1;
+  halfedge_face_[h2] = f2;
+  face_halfedge_[f1] = h0;
+  face_halfedge_[f2] = o0;
+  if (vertex_halfedge_[a] == h0) vertex_halfedge_[a] = o1;
+  if (vertex_halfedge_[b] == o0) vertex_halfedge_[b] = h1;
+}
+
+void HalfedgeMesh::split_face(Index f, Index v) {
+  const Index h0 = face_halfedge_[f];
+  const Index h1 = next(h0);
+  const Index h2 = next(h1);
+  const Index a = from_vertex(h0);
+  const Index b = from_vertex(h1);
+  const Index c = from_vertex(h2);
+  const Index ha = new_edge(a, v);
+  const Index hb = new_edge(b, v);
+  const Index hc = new_edge(c, v);
+  const Index f1 = new_face();
+  const Index f2 = new_face();
+  set_next(h0, hb);  // f = (a, b, v)
+  set_next(hb, ha ^ 1U);
+  set_next(ha ^ 1U, h0);
+  set_next(h1, hc);  // f1 = (b, c, v)
+  set_next(hc, hb ^ 1U);
+  set_next(hb ^ 1U, h1);
+  set_next(h2, ha);  // f2 = (c, a, v)
+  set_next(ha, hc ^ 1U);
+  set_next(hc ^ 1U, h2);
+  halfedge_face_[hb] = halfedge_face_[ha ^ 1U] = f;
+  halfedge_face_[h1] = halfedge_face_[hc] = halfedge_face_[hb ^ 1U] = f1;
+  halfedge_face_[h2] = halfedge_face_[ha] = halfedge_face_[hc ^ 1U] = f2;
+  face_halfedge_[f] = h0;
+  face_halfedge_[f1] = h1;
+  face_halfedge_[f2] = h2;
+  vertex_halfedge_[v] = ha ^ 1U;
+}
+
+void HalfedgeMesh::split_edge(Index h, Index v) {
+  const Index o = h ^ 1U;
+  const Index b = to_vertex(h);
+  const bool h_boundary = is_boundary_halfedge(h);
+  const bool o_boundary = is_boundary_halfedge(o);
+  const Index h_next = next(h);
+  const Index o_prev = prev(o);
+  const Index n = new_edge(v, b);  // n: v -> b, n ^ 1: b -> v
+  edge_feature_[n >> 1U] = edge_feature_[h >> 1U];
+  halfedge_vertex_[h] = v;  // h: a -> v, o: v -> a
+
+  if (h_boundary) {
+    set_next(h, n);
+    set_next(n, h_next);
+  } else {  // face (a, b, c) = h, h1, h2 becomes (a, v, c) and (v, b, c)
+    const Index h1 = h_next;
+    const Index h2 = next(h1);
+    const Index c = to_vertex(h1);
+    const Index m = new_edge(v, c);
+    const Index f = face(h);
+    const Index g = new_face();
+    set_next(h, m);
+    set_next(m, h2);
+    set_next(h2, h);
+    set_next(n, h1);
+    set_next(h1, m ^ 1U);
+    set_next(m ^ 1U, n);
+    halfedge_face_[m] = f;
+    halfedge_face_[n] = halfedge_face_[h1] = halfedge_face_[m ^ 1U] = g;
+    face_halfedge_[f] = h;
+    face_halfedge_[g] = n;
+  }
+  if (o_boundary) {
+    set_next(o_prev, n ^ 1U);
+    set_next(n ^ 1U, o);
+  } else {  // face (b, a, d) = o, o1, o2 becomes (v, a, d) and (b, v, d)
+    const Index o1 = next(o);
+    const Index o2 = next(o1);
+    const Index d = to_vertex(o1);
+    const Index k = new_edge(d, v);
+    const Index f = face(o);
+    const Index g = new_face();
+    set_next(o, o1);
+    set_next(o1, k);
+    set_next(k, o);
+    set_next(n ^ 1U, k ^ 1U);
+    set_next(k ^ 1U, o2);
+    set_next(o2, n ^ 1U);
+    halfedge_face_[k] = f;
+    halfedge_face_[n ^ 1U] = halfedge_face_[k ^ 1U] = halfedge_face_[o2] = g;
+    face_halfedge_[f] = o;
+    face_halfedge_[g] = n ^ 1U;
+  }
+  vertex_halfedge_[v] = h_boundary ? n : o;
+  if (vertex_halfedge_[b] == o) vertex_halfedge_[b] = n ^ 1U;
+}
+
+std::vector<Index> HalfedgeMesh::link(Index v) const {
+  std::vector<Index> ring;
+  const Index start = vertex_halfedge_[v];
+  if (start == kInvalid) return ring;
+  if (!is_boundary_halfedge(start)) {
+    for_each_outgoing(v, [&](Index h) { ring.push_back(to_vertex(h)); });
+    return ring;
+  }
+  // Boundary: outgoing order is start (v->a), v->c, ..., v->z; the chain is c, ..., z, a.
+  for (Index h = ccw_rotated(start); h != start; h = ccw_rotated(h)) ring.push_back(to_vertex(h));
+  ring.push_back(to_vertex(start));
+  return ring;
+}
+
+bool HalfedgeMesh::replace_star(Index v, const std::vector<Triangle>& triangles) {
+  const Index start = vertex_halfedge_[v];
+  if (start == kInvalid) return false;
+  const bool boundary = is_boundary_halfedge(start);
+  std::vector<Index> spokes;  // outgoing half-edges with a face on their left, in ccw order
+  for (Index h = boundary ? ccw_rotated(start) : start;;) {
+    spokes.push_back(h);
+    h = ccw_rotated(h);
+    if (h == start) break;
+    if (boundary && is_boundary_halfedge(h)) break;
+  }
+  const std::size_t n_faces = spokes.size();
+  const std::size_t n_link = boundary ? n_faces + 1 : n_faces;
+  if (n_link < 3 || triangles.size() != n_link - 2) return false;
+
+  // Rim half-edges w_i -> w_{i+1}, keyed by their directed vertex pair.
+  std::unordered_map<std::uint64_t, Index> rim;  // directed (x<<32|y) -> half-edge
+  rim.reserve(2 * n_link);
+  auto directed = [](Index x, Index y) { return (static_cast<std::uint64_t>(x) << 32U) | y; };
+  for (Index s : spokes) {
+    const Index r = next(s);
+    rim.emplace(directed(from_vertex(r), to_vertex(r)), r);
+  }
+  // Check that the triangles tile the hole: rim edges once, diagonals once per direction,
+  // diagonals new to the mesh, no new face duplicating an existing one.
+  std::unordered_map<std::uint64_t, int> used;
+  used.reserve(6 * triangles.size());
+  Index closing_from = kInvalid, closing_to = kInvalid;
+  if (boundary) {
+    closing_from = to_vertex(start);                 // a
+    closing_to = to_vertex(spokes.front());          // c
+  }
+  for (const Triangle& t : triangles) {
+    if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) return false;
+    int rim_edges = 0;
+    for (std::size_t i = 0; i < 3; ++i) {
+      const Index x = t[i];
+      const Index y = t[(i + 1) % 3];
+      if (x == v || y == v) return false;
+      if (++used[directed(x, y)] > 1) return false;
+      if (rim.count(directed(x, y)) != 0) {
+        ++rim_edges;
+      } else if (find_halfedge(x, y) != kInvalid) {
+        return false;  // the topology guard of the paper: never create an existing edge
+      }
+    }
+    if (rim_edges == 3) {
+      // All three edges exist: make sure they don't already bound a face outside the star.
+      const Index r = rim.at(directed(t[0], t[1]));
+      const Index outside = face(r ^ 1U);
+      if (outside != kInvalid) {
+        const auto fv = face_vertices(outside);
+        if (std::is_permutation(fv.begin(), fv.end(), t.begin())) return false;
+      }
+    }
+  }
+  for (const auto& [key, count] : used) {
+    const Index x = static_cast<Index>(key >> 32U);
+    const Index y = static_cast<Index>(key & 0xffffffffU);
+    const bool is_rim = rim.count(key) != 0;
+    const bool is_closing = boundary && x == closing_from && y == closing_to;
+    if (!is_rim && !is_closing && used.count(directed(y, x)) == 0) return false;
+  }
+  for (const auto& [key, r] : rim)
+    if (used.count(key) == 0) return false;
+  if (boundary && used.count(directed(closing_from, closing_to)) == 0) return false;
+
+  // --- surgery ---
+  std::vector<Index> link_vertices;
+  link_vertices.reserve(n_link);
+  Index boundary_in = kInvalid, boundary_out = kInvalid;
+  if (boundary) {
+    boundary_out = next(start);       // a -> y
+    boundary_in = prev(prev(start));  // x -> c, before c -> v
+  }
+  for (Index s : spokes) link_vertices.push_back(to_vertex(s));
+  if (boundary) link_vertices.push_back(to_vertex(start));
+  for (Index s : spokes) delete_face(face(s));
+  {
+    std::vector<Index> spoke_edges;
+    for_each_outgoing(v, [&](Index h) { spoke_edges.push_back(h); });
+    for (Index h : spoke_edges) delete_edge(h);
+  }
+  vertex_halfedge_[v] = kInvalid;
+  vertex_deleted_[v] = 1;
+  ++deleted_vertices_;
+
+  std::unordered_map<std::uint64_t, Index> diagonal;  // directed -> half-edge
+  auto halfedge_for = [&](Index x, Index y) {
+    if (auto it = rim.find(directed(x, y)); it != rim.end()) return it->second;
+    if (auto it = diagonal.find(directed(x, y)); it != diagonal.end()) return it->second;
+    const Index h = new_edge(x, y);
+    diagonal.emplace(directed(x, y), h);
+    diagonal.emplace(directed(y, x), h ^ 1U);
+    return h;
+  };
+  for (const Triangle& t : triangles) {
+    const Index f = new_face();
+    Index hs[3];
+    for (std::size_t i = 0; i < 3; ++i) hs[i] = halfedge_for(t[i], t[(i + 1) % 3]);
+    for (int i = 0; i < 3; ++i) {
+      set_next(hs[i], hs[(i + 1) % 3]);
+      halfedge_face_[hs[i]] = f;
+      vertex_halfedge_[from_vertex(hs[i])] = hs[i];
+    }
+    face_halfedge_[f] = hs[0];
+  }
+  if (boundary) {
+    const Index closing = diagonal.at(directed(closing_to, closing_from));  // c -> a, boundary
+    set_next(boundary_in, closing);
+    set_next(closing, boundary_out);
+  }
+  for (Index w : link_vertices) adjust_outgoing(w);
+  return true;
+}
+
+void HalfedgeMesh::garbage_collect(std::vector<Index>* vertex_map) {
+  const Index nv = vertices_size();
+  std::vector<Index> vmap(nv, kInvalid);
+  Index live_v = 0;
+  for (Index v = 0; v < nv; ++v)
+    if (!vertex_deleted_[v]) vmap[v] = live_v++;
+  const Index ne = halfedges_size() / 2;
+  std::vector<Index> emap(ne, kInvalid);
+  Index live_e = 0;
+  for (Index e = 0; e < ne; ++e)
+    if (halfedge_vertex_[2 * e] != kInvalid) emap[e] = live_e++;
+  const Index nf = faces_size();
+  std::vector<Index> fmap(nf, kInvalid);
+  Index live_f = 0;
+  for (Index f = 0; f < nf; ++f)
+    if (!face_deleted_[f]) fmap[f] = live_f++;
+  auto map_h = [&](Index h) { return h == kInvalid ? kInvalid : 2 * emap[h >> 1U] + (h & 1U); };
+
+  std::vector<Index> vh(live_v);
+  for (Index v = 0; v < nv; ++v)
+    if (vmap[v] != kInvalid) vh[vmap[v]] = map_h(vertex_halfedge_[v]);
+  std::vector<Index> hv(2 * live_e), hn(2 * live_e), hp(2 * live_e), hf(2 * live_e);
+  std::vector<std::uint8_t> ef(live_e);
+  for (Index e = 0; e < ne; ++e) {
+    if (emap[e] == kInvalid) continue;
+    ef[emap[e]] = edge_feature_[e];
+    for (Index s = 0; s < 2; ++s) {
+      const Index h = 2 * e + s;
+      const Index nh = 2 * emap[e] + s;
+      hv[nh] = vmap[halfedge_vertex_[h]];
+      hn[nh] = map_h(halfedge_next_[h]);
+      hp[nh] = map_h(halfedge_prev_[h]);
+      hf[nh] = halfedge_face_[h] == kInvalid ? kInvalid : fmap[halfedge_face_[h]];
+    }
+  }
+  std::vector<Index> fh(live_f);
+  for (Index f = 0; f < nf; ++f)
+    if (fmap[f] != kInvalid) fh[fmap[f]] = map_h(face_halfedge_[f]);
+
+  vertex_halfedge_ = std::move(vh);
+  vertex_deleted_.assign(live_v, 0);
+  halfedge_vertex_ = std::move(hv);
+  halfedge_next_ = std::move(hn);
+  halfedge_prev_ = std::move(hp);
+  halfedge_face_ = std::move(hf);
+  edge_feature_ = std::move(ef);
+  face_halfedge_ = std::move(fh);
+  face_deleted_.assign(live_f, 0);
+  deleted_vertices_ = deleted_faces_ = 0;
+  free_edges_.clear();
+  free_faces_.clear();
+  if (vertex_map != nullptr) *vertex_map = std::move(vmap);
+}
+
+void HalfedgeMesh::permute_vertices(const std::vector<Index>& order) {
+  const Index nv = vertices_size();
+  std::vector<Index> new_of(nv);
+  for (Index k = 0; k < nv; ++k) new_of[order[k]] = k;
+  std::vector<Index> vh(nv);
+  std::vector<std::uint8_t> vd(nv);
+  for (Index k = 0; k < nv; ++k) {
+    vh[k] = vertex_halfedge_[order[k]];
+    vd[k] = vertex_deleted_[order[k]];
+  }
+  vertex_halfedge_ = std::move(vh);
+  vertex_deleted_ = std::move(vd);
+  for (auto& v : halfedge_vertex_)
+    if (v != kInvalid) v = new_of[v];
+}
+
+std::vector<Triangle> HalfedgeMesh::triangles() const {
+  std::vector<Triangle> out;
+  out.reserve(num_faces());
+  for (Index f = 0; f < faces_size(); ++f)
+    if (!face_deleted_[f]) out.push_back(face_vertices(f));
+  return out;
+}
+
+std::string HalfedgeMesh::check() const {
+  const Index nh = halfedges_size();
+  std::vector<Index> out_degree(vertices_size(), 0);
+  std::vector<std::uint64_t> keys;
+  for (Index h = 0; h < nh; ++h) {
+    if (is_deleted_halfedge(h)) {
+      if (!is_deleted_halfedge(h ^ 1U)) return fmt::format("half-edge {} deleted but not its twin", h);
+      continue;
+    }
+    if (to_vertex(h) == from_vertex(h)) return fmt::format("half-edge {} is a loop", h);
+    if (is_deleted_vertex(to_vertex(h))) return fmt::format("half-edge {} ends at a deleted vertex", h);
+    if (prev(next(h)) != h) return fmt::format("half-edge {}: prev(next) != self", h);
+    if (from_vertex(next(h)) != to_vertex(h)) return fmt::format("half-edge {}: next does not continue", h);
+    if (face(next(h)) != face(h)) return fmt::format("half-edge {}: next lies in another face", h);
+    if (is_boundary_halfedge(h) && is_boundary_halfedge(h ^ 1U))
+      return fmt::format("edge {} has no face", h >> 1U);
+    ++out_degree[from_vertex(h)];
+    if ((h & 1U) == 0) keys.push_back(edge_key(from_vertex(h), to_vertex(h)));
+  }
+  std::sort(keys.begin(), keys.end());
+  if (std::adjacent_find(keys.begin(), keys.end()) != keys.end()) {
+    const auto dup = *std::adjacent_find(keys.begin(), keys.end());
+    return fmt::format("duplicate edge ({}, {})", dup >> 32U, dup & 0xffffffffU);
+  }
+  for (Index f = 0; f < faces_size(); ++f) {
+    if (is_deleted_face(f)) continue;
+    const Index h = face_halfedge_[f];
+    if (h == kInvalid || face(h) != f) return fmt::format("face {} has a bad half-edge", f);
+    if (next(next(next(h))) != h) return fmt::format("face {} is not a triangle", f);
+  }
+  for (Index v = 0; v < vertices_size(); ++v) {
+    if (is_deleted_vertex(v) || vertex_halfedge_[v] == kInvalid) {
+      if (!is_deleted_vertex(v) && out_degree[v] != 0) return fmt::format("vertex {} lost its half-edge", v);
+      continue;
+    }
+    const Index h0 = vertex_halfedge_[v];
+    if (is_deleted_halfedge(h0) || from_vertex(h0) != v) return fmt::format("vertex {}: bad outgoing half-edge", v);
+    Index count = 0;
+    bool boundary_seen = false;
+    Index h = h0;
+    do {
+      if (is_boundary_halfedge(h)) boundary_seen = true;
+      ++count;
+      h = ccw_rotated(h);
+    } while (h != h0 && count <= out_degree[v]);
+    if (count != out_degree[v]) return fmt::format("vertex {} is non-manifold", v);
+    if (boundary_seen && !is_boundary_halfedge(h0))
+      return fmt::format("boundary vertex {} does not start at its boundary half-edge", v);
+  }
+  return {};
+}
+
+}  // namespace isoremesh

@@ -1,0 +1,68 @@
+// The reference mesh R of the paper (§3): the input after pre-processing, read-only afterwards.
+// Flat arrays with face-edge adjacency, so that walks over the surface (relocation, sampling)
+// need no hashing. Local edge i of face f runs from corner i to corner (i+1)%3.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "isoremesh/mesh.h"
+
+namespace isoremesh {
+
+//! Encodes "local edge i of face f" as 3f+i.
+constexpr Index face_edge(Index f, int i) { return 3 * f + static_cast<Index>(i); }
+constexpr Index face_of(Index fe) { return fe / 3; }
+constexpr int edge_of(Index fe) { return static_cast<int>(fe % 3); }
+
+struct ReferenceMesh {
+  std::vector<Vec3> positions;
+  std::vector<Triangle> faces;
+  //! across[3f+i]: the face edge 3g+j on the other side of local edge i of f, or kInvalidIndex on
+  //! the boundary.
+  std::vector<Index> across;
+  //! One incident face per vertex (kInvalidIndex for unreferenced vertices).
+  std::vector<Index> vertex_face;
+  std::vector<Vec3> face_normals;  //!< unit normals (zero for degenerate faces)
+  std::vector<double> face_areas;
+  std::vector<Vec3> vertex_normals;  //!< angle-weighted pseudo-normals (pre-processing)
+  std::vector<double> density;       //!< per vertex, > 0; all 1 for uniform remeshing
+  //! feature[3f+i] != 0 when local edge i of f is a feature (crease or boundary) edge.
+  std::vector<std::uint8_t> feature;
+  //! For each reference face, the input face it came from (pre-processing permutes faces), and
+  //! for each reference vertex the input vertex.
+  std::vector<Index> input_face;
+  std::vector<Index> input_vertex;
+  double bbox_diagonal = 0.0;
+
+  //! Builds positions, faces, adjacency, face normals and areas, and the bounding box from a
+  //! validated manifold, consistently oriented mesh. Density defaults to 1, no feature edges
+  //! except the boundary, identity input maps. Vertex normals are left for pre-processing.
+  static ReferenceMesh build(const TriangleMesh& mesh);
+
+  [[nodiscard]] Index num_vertices() const { return static_cast<Index>(positions.size()); }
+  [[nodiscard]] Index num_faces() const { return static_cast<Index>(faces.size()); }
+  [[nodiscard]] bool is_boundary_edge(Index fe) const { return across[fe] == kInvalidIndex; }
+  [[nodiscard]] bool is_feature_edge(Index fe) const { return feature[fe] != 0; }
+  [[nodiscard]] Vec3 corner(Index f, int i) const { return positions[faces[f][static_cast<std::size_t>(i)]]; }
+
+  //! Position of a surface point; bit-for-bit reproducible (fixed evaluation order).
+  [[nodiscard]] Vec3 point(const SurfacePoint& p) const {
+    const Triangle& t = faces[p.face];
+    return p.bary[0] * positions[t[0]] + p.bary[1] * positions[t[1]] + p.bary[2] * positions[t[2]];
+  }
+  //! Density at a surface point (linear interpolation of the vertex densities).
+  [[nodiscard]] double density_at(const SurfacePoint& p) const {
+    const Triangle& t = faces[p.face];
+    return p.bary[0] * density[t[0]] + p.bary[1] * density[t[1]] + p.bary[2] * density[t[2]];
+  }
+  //! The surface point of vertex v (an identity reference into one incident face).
+  [[nodiscard]] SurfacePoint vertex_point(Index v) const;
+
+  //! Reorders faces (new face k = old face order[k]) and vertices (new vertex k = old vertex
+  //! vertex_order[k]), keeping every per-element array consistent. Used by pre-processing.
+  void permute(const std::vector<Index>& face_order, const std::vector<Index>& vertex_order);
+};
+
+}  // namespace isoremesh

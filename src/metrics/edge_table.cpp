@@ -1,0 +1,32 @@
+// The edge-incidence table shared by the topology and valence metrics: every side of every
+// valid face, sorted so that an edge's faces are adjacent (O(n log n), no hashing).
+#include "metrics/edge_table.h"
+
+#include <algorithm>
+
+namespace isoremesh::metrics {
+
+std::vector<EdgeIncidence> sorted_edge_incidences(const TriangleMesh& mesh) {
+  std::vector<EdgeIncidence> table;
+  table.reserve(3 * mesh.faces.size());
+  const std::size_t nv = mesh.positions.size();
+  for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
+    const Triangle& t = mesh.faces[f];
+    if (classify_face(t, nv) != FaceKind::kValid) continue;
+    for (std::uint8_t i = 0; i < 3; ++i) {
+      const Index a = t[i];
+      const Index b = t[(i + 1) % 3];
+      const Index lo = std::min(a, b);
+      const Index hi = std::max(a, b);
+      table.push_back({(std::uint64_t{lo} << 32U) | hi, static_cast<Index>(f), i, a < b});
+    }
+  }
+  std::sort(table.begin(), table.end(), [](const EdgeIncidence& x, const EdgeIncidence& y) {
+    if (x.key != y.key) return x.key < y.key;
+    if (x.face != y.face) return x.face < y.face;
+    return x.corner < y.corner;
+  });
+  return table;
+}
+
+}  // namespace isoremesh::metrics

@@ -1,0 +1,28 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Every tests/<stage>/*_test.cpp becomes one executable linked to that stage only (plus the
+# procedural shapes), so each stage is built and tested on its own. tests/e2e links the pipeline.
+file(GLOB stage_dirs LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
+foreach(dir ${stage_dirs})
+  if(NOT IS_DIRECTORY ${dir} OR ${dir} MATCHES "/support$")
+    continue()
+  endif()
+  get_filename_component(stage ${dir} NAME)
+  if(stage STREQUAL "e2e")
+    set(lib isoremesh)
+  else()
+    set(lib isoremesh_${stage})
+  endif()
+  file(GLOB tests CONFIGURE_DEPENDS ${dir}/*_test.cpp)
+  foreach(src ${tests})
+    get_filename_component(name ${src} NAME_WE)
+    set(target ${stage}_${name})
+    add_executable(${target} ${src})
+    target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
+    target_link_libraries(${target} PRIVATE ${lib} isoremesh_shapes GTest::gtest_main fmt::fmt TBB::tbb isoremesh_warnings)
+    target_compile_definitions(${target} PRIVATE ISOREMESH_SHARED_DIR="${ISOREMESH_SHARED_DIR}"
+                               ISOREMESH_BINARY_DIR="${PROJECT_BINARY_DIR}")
+    gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${stage})
+  endforeach()
+endforeach()
