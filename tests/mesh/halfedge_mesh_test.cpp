@@ -1,0 +1,191 @@
+#include "mesh/halfedge_mesh.h"
+
+#include <gtest/gtest.h>
+
+#include <set>
+
+#include "isoremesh/errors.h"
+#include "mesh/rng.h"
+
+namespace isoremesh {
+namespace {
+
+std::vector<Triangle> octahedron() {
+  // vertices: 0 +x, 1 -x, 2 +y, 3 -y, 4 +z, 5 -z; CCW seen from outside
+  return {{0, 2, 4}, {2, 1, 4}, {1, 3, 4}, {3, 0, 4}, {2, 0, 5}, {1, 2, 5}, {3, 1, 5}, {0, 3, 5}};
+}
+
+// An n x n grid of vertices in the plane (an open disk).
+std::vector<Triangle> grid(Index n) {
+  std::vector<Triangle> faces;
+  for (Index j = 0; j + 1 < n; ++j)
+    for (Index i = 0; i + 1 < n; ++i) {
+      const Index a = j * n + i, b = a + 1, c = a + n, d = c + 1;
+      faces.push_back({a, b, d});
+      faces.push_back({a, d, c});
+    }
+  return faces;
+}
+
+long euler(const HalfedgeMesh& m) {
+  long e = 0;
+  for (Index h = 0; h < m.halfedges_size(); h += 2) e += m.is_deleted_halfedge(h) ? 0 : 1;
+  return static_cast<long>(m.num_vertices()) - e + static_cast<long>(m.num_faces());
+}
+
+TEST(HalfedgeMesh, BuildsClosedAndOpenMeshes) {
+  HalfedgeMesh closed(6, octahedron());
+  EXPECT_EQ(closed.check(), "");
+  EXPECT_EQ(euler(closed), 2);
+  for (Index v = 0; v < 6; ++v) {
+    EXPECT_EQ(closed.valence(v), 4u);
+    EXPECT_FALSE(closed.is_boundary_vertex(v));
+  }
+  HalfedgeMesh open(16, grid(4));
+  EXPECT_EQ(open.check(), "");
+  EXPECT_EQ(euler(open), 1);
+  EXPECT_TRUE(open.is_boundary_vertex(0));
+  EXPECT_FALSE(open.is_boundary_vertex(5));
+  EXPECT_NE(open.find_halfedge(0, 1), HalfedgeMesh::kInvalid);
+  EXPECT_EQ(open.find_halfedge(0, 15), HalfedgeMesh::kInvalid);
+}
+
+TEST(HalfedgeMesh, RejectsNonManifoldAndMisoriented) {
+  EXPECT_THROW(HalfedgeMesh(5, {{0, 1, 2}, {0, 1, 3}, {1, 0, 4}}), InvalidInput);  // three faces on (0,1)
+  EXPECT_THROW(HalfedgeMesh(4, {{0, 1, 2}, {0, 1, 3}}), InvalidInput);             // same direction twice
+  // bow tie: two triangles sharing only vertex 0
+  EXPECT_THROW(HalfedgeMesh(5, {{0, 1, 2}, {0, 3, 4}}), InvalidInput);
+}
+
+TEST(HalfedgeMesh, LinkOrderMatchesFaces) {
+  HalfedgeMesh m(16, grid(4));
+  for (Index v : {Index{5}, Index{0}, Index{1}, Index{15}}) {
+    const auto ring = m.link(v);
+    const std::size_t faces = m.is_boundary_vertex(v) ? ring.size() - 1 : ring.size();
+    std::set<std::array<Index, 3>> expected;
+    for (const auto& t : m.triangles())
+      for (int i = 0; i < 3; ++i)
+        if (t[static_cast<std::size_t>(i)] == v)
+          expected.insert({v, t[static_cast<std::size_t>((i + 1) % 3)], t[static_cast<std::size_t>((i + 2) % 3)]});
+    ASSERT_EQ(expected.size(), faces) << "vertex " << v;
+    for (std::size_t i = 0; i < faces; ++i)
+      EXPECT_TRUE(expected.count({v, ring[i], ring[(i + 1) % ring.size()]})) << "vertex " << v << " i " << i;
+  }
+}
+
+TEST(HalfedgeMesh, RandomFlipsKeepInvariants) {
+  HalfedgeMesh m(16, grid(4));
+  Rng rng(7);
+  int flips = 0;
+  for (int k = 0; k < 500; ++k) {
+    const Index h = static_cast<Index>(rng.below(m.halfedges_size()));
+    if (!m.is_flip_ok(h)) continue;
+    const Index c = m.to_vertex(m.next(h));
+    const Index d = m.to_vertex(m.next(HalfedgeMesh::opposite(h)));
+    m.flip(h);
+    ++flips;
+    EXPECT_EQ(m.from_vertex(h), c);
+    EXPECT_EQ(m.to_vertex(h), d);
+    ASSERT_EQ(m.check(), "") << "after flip " << k;
+  }
+  EXPECT_GT(flips, 50);
+  EXPECT_EQ(euler(m), 1);
+}
+
+TEST(HalfedgeMesh, SplitsFacesAndEdges) {
+  HalfedgeMesh m(16, grid(4));
+  const Index v = m.add_vertex();
+  m.split_face(0, v);
+  ASSERT_EQ(m.check(), "");
+  EXPECT_EQ(m.valence(v), 3u);
+  const Index boundary_h = m.find_halfedge(1, 0);  // (0,1) lies on the boundary
+  ASSERT_NE(boundary_h, HalfedgeMesh::kInvalid);
+  const Index interior = m.find_halfedge(5, 10);
+  ASSERT_NE(interior, HalfedgeMesh::kInvalid);
+  m.set_feature_edge(interior, true);
+  const Index w = m.add_vertex();
+  m.split_edge(interior, w);
+  ASSERT_EQ(m.check(), "");
+  EXPECT_EQ(m.to_vertex(interior), w);
+  EXPECT_EQ(m.valence(w), 4u);
+  EXPECT_EQ(m.feature_valence(w), 2);
+  const Index u = m.add_vertex();
+  m.split_edge(m.is_boundary_halfedge(boundary_h) ? boundary_h : HalfedgeMesh::opposite(boundary_h), u);
+  ASSERT_EQ(m.check(), "");
+  EXPECT_TRUE(m.is_boundary_vertex(u));
+  EXPECT_EQ(m.valence(u), 3u);
+  EXPECT_EQ(euler(m), 1);
+}
+
+TEST(HalfedgeMesh, ReplaceStarInteriorAndBoundary) {
+  HalfedgeMesh m(16, grid(4));
+  // interior vertex 5: fan triangulation of its link from w_0
+  auto ring = m.link(5);
+  std::vector<Triangle> fan;
+  for (std::size_t i = 1; i + 1 < ring.size(); ++i) fan.push_back({ring[0], ring[i], ring[i + 1]});
+  ASSERT_TRUE(m.replace_star(5, fan));
+  ASSERT_EQ(m.check(), "");
+  EXPECT_TRUE(m.is_deleted_vertex(5));
+  EXPECT_EQ(euler(m), 1);
+  // boundary vertex 1 (neighbours on the bottom row)
+  ring = m.link(1);
+  ASSERT_GE(ring.size(), 3u);
+  fan.clear();
+  for (std::size_t i = 1; i + 1 < ring.size(); ++i) fan.push_back({ring[0], ring[i], ring[i + 1]});
+  const Index before = m.num_vertices();
+  ASSERT_TRUE(m.replace_star(1, fan));
+  EXPECT_EQ(m.num_vertices(), before - 1);
+  EXPECT_TRUE(m.is_boundary_vertex(ring.front()));
+  EXPECT_TRUE(m.is_boundary_vertex(ring.back()));
+  EXPECT_NE(m.find_halfedge(ring.back(), ring.front()), HalfedgeMesh::kInvalid);
+  ASSERT_EQ(m.check(), "");
+  EXPECT_EQ(euler(m), 1);
+}
+
+TEST(HalfedgeMesh, ReplaceStarRefusesBadFillings) {
+  HalfedgeMesh m(6, octahedron());
+  const auto ring = m.link(4);  // 4 neighbours
+  ASSERT_EQ(ring.size(), 4u);
+  // wrong orientation
+  EXPECT_FALSE(m.replace_star(4, {{ring[0], ring[2], ring[1]}, {ring[0], ring[3], ring[2]}}));
+  // too few triangles
+  EXPECT_FALSE(m.replace_star(4, {{ring[0], ring[1], ring[2]}}));
+  EXPECT_EQ(m.check(), "");
+  // the diagonal (ring[0], ring[2]) is new in an octahedron: ok
+  EXPECT_TRUE(m.replace_star(4, {{ring[0], ring[1], ring[2]}, {ring[0], ring[2], ring[3]}}));
+  EXPECT_EQ(m.check(), "");
+  EXPECT_EQ(euler(m), 2);
+  // vertex 5 now has the 4 equator vertices again, but the diagonal (ring[0], ring[2]) exists
+  const auto ring5 = m.link(5);
+  ASSERT_EQ(ring5.size(), 4u);
+  std::size_t k = 0;
+  while (ring5[k] != ring[0] && ring5[k] != ring[2]) ++k;
+  EXPECT_FALSE(m.replace_star(5, {{ring5[k], ring5[(k + 1) % 4], ring5[(k + 2) % 4]},
+                                  {ring5[k], ring5[(k + 2) % 4], ring5[(k + 3) % 4]}}));
+  EXPECT_EQ(m.check(), "");
+}
+
+TEST(HalfedgeMesh, GarbageCollectAndPermute) {
+  HalfedgeMesh m(16, grid(4));
+  auto ring = m.link(5);
+  std::vector<Triangle> fan;
+  for (std::size_t i = 1; i + 1 < ring.size(); ++i) fan.push_back({ring[1], ring[(i + 1) % ring.size()], ring[(i + 2) % ring.size()]});
+  ASSERT_TRUE(m.replace_star(5, fan));
+  std::vector<Index> map;
+  m.garbage_collect(&map);
+  EXPECT_EQ(m.check(), "");
+  EXPECT_EQ(euler(m), 1);
+  std::vector<Index> order(m.vertices_size());
+  for (Index k = 0; k < order.size(); ++k) order[k] = static_cast<Index>(order.size() - 1 - k);
+  const auto before = m.triangles();
+  m.permute_vertices(order);
+  EXPECT_EQ(m.check(), "");
+  const auto after = m.triangles();
+  ASSERT_EQ(before.size(), after.size());
+  for (std::size_t f = 0; f < before.size(); ++f)
+    for (int i = 0; i < 3; ++i)
+      EXPECT_EQ(order[after[f][static_cast<std::size_t>(i)]], before[f][static_cast<std::size_t>(i)]);
+}
+
+}  // namespace
+}  // namespace isoremesh
