@@ -1,12 +1,141 @@
-// `isoremesh remesh`: placeholder until the pipeline lands.
+// `isoremesh remesh INPUT OUTPUT -n N`: read, remesh, write, and print a one-screen summary.
+#include <fmt/core.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
 #include "commands.h"
+#include "isoremesh/errors.h"
+#include "isoremesh/io.h"
+#include "isoremesh/metrics.h"
+#include "isoremesh/remesh.h"
+#include "report.h"
 
 namespace isoremesh::cli {
 
+namespace {
+
+struct RemeshArgs {
+  std::string input;
+  std::string output;
+  std::size_t vertices = 0;
+  int iterations = 100;
+  std::uint64_t seed = 1;
+  int threads = 0;
+  std::string report;
+  bool quiet = false;
+  bool hausdorff = false;
+  bool single_precision = false;
+  bool ascii = false;
+  bool triangulate = false;
+};
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+int run_remesh(const RemeshArgs& args) {
+  const bool show_progress = !args.quiet && isatty(fileno(stderr)) != 0;
+  RemeshResult result;
+  std::vector<StageTiming> timings;
+  auto start = std::chrono::steady_clock::now();
+  ReadOptions read_options;
+  read_options.triangulate_polygons = args.triangulate;
+  const TriangleMesh input = read_mesh(args.input, read_options);
+  timings.push_back({"read", seconds_since(start)});
+
+  RemeshOptions options;
+  options.target_vertices = args.vertices;
+  options.iterations = args.iterations;
+  options.seed = args.seed;
+  options.threads = args.threads;
+  options.input_name = args.input;
+  if (show_progress) {
+    options.progress = [](std::string_view stage, double fraction) {
+      fmt::print(stderr, "\r{:<12} {:5.1f}%", stage, 100.0 * fraction);
+      std::fflush(stderr);
+      return true;
+    };
+  }
+  result = remesh(input, options);
+  if (show_progress) fmt::print(stderr, "\r{:<20}\r", "");
+  timings.insert(timings.end(), result.timings.begin(), result.timings.end());
+
+  start = std::chrono::steady_clock::now();
+  WriteOptions write_options;
+  write_options.single_precision = args.single_precision;
+  write_options.ascii = args.ascii;
+  write_mesh(args.output, result.mesh, write_options);
+  timings.push_back({"write", seconds_since(start)});
+
+  start = std::chrono::steady_clock::now();
+  const Topology input_topology = compute_topology(input);
+  const Topology output_topology = compute_topology(result.mesh);
+  const AngleStats angles = compute_angle_stats(result.mesh);
+  std::optional<DistanceStats> distance;
+  if (args.hausdorff) {
+    DistanceOptions distance_options;
+    distance_options.threads = args.threads;
+    distance = surface_distance(result.mesh, input, distance_options);
+  }
+  timings.push_back({"evaluate", seconds_since(start)});
+
+  const bool topology_ok = same_topology(input_topology, output_topology) && output_topology.degenerate_faces == 0 &&
+                           output_topology.duplicate_faces == 0 && output_topology.oriented;
+  const bool count_ok = result.mesh.num_vertices() == args.vertices;
+  const RunSummary summary{args.input, args.output, input,         result,  timings, input_topology,
+                           output_topology, angles,  distance, topology_ok && count_ok};
+  if (!args.quiet) print_summary(summary);
+  for (const auto& warning : result.warnings) fmt::print(stderr, "isoremesh: warning: {}\n", warning);
+  if (!args.report.empty()) write_json_report(args.report, summary);
+  if (!count_ok) {
+    fmt::print(stderr, "isoremesh: error: the result has {} vertices instead of {}\n", result.mesh.num_vertices(),
+               args.vertices);
+    return kExitFailure;
+  }
+  if (!topology_ok) {
+    fmt::print(stderr, "isoremesh: error: the result does not have the input's topology\n");
+    return kExitFailure;
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
 Command add_remesh_command(CLI::App& parent) {
+  auto args = std::make_shared<RemeshArgs>();
   Command command;
-  command.app = parent.add_subcommand("remesh", "Remesh INPUT to exactly N vertices (being written)");
-  command.run = [] { return kExitFailure; };
+  CLI::App* app = parent.add_subcommand(
+      "remesh",
+      "Remesh INPUT into an isotropic mesh with exactly N vertices and the same topology, and write it to OUTPUT.\n"
+      "Formats (by extension): .obj .off .ply .stl. Prints a summary of time per stage and quality.");
+  app->add_option("input", args->input, "Input mesh: an orientable 2-manifold triangle mesh")->required();
+  app->add_option("output", args->output, "Output mesh; written to a temporary file, then renamed")->required();
+  app->add_option("-n,--vertices", args->vertices, "Exact number of vertices of the result")
+      ->required()
+      ->check(CLI::PositiveNumber);
+  app->add_option("--iterations", args->iterations, "Lloyd relaxation iterations (paper: 100)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  app->add_option("--seed", args->seed, "Seed of the random sampler: the same seed gives the same output")
+      ->capture_default_str();
+  app->add_option("--threads", args->threads,
+                  "Worker threads for relaxation and evaluation (0 = all cores); the output does not depend on it")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  app->add_option("--report", args->report, "Write a JSON report (timings, counts, quality) to this file");
+  app->add_flag("--hausdorff", args->hausdorff,
+                "Also measure the two-sided Hausdorff distance to the input (Metro-style sampling)");
+  app->add_flag("--single-precision", args->single_precision, "Write coordinates as 32-bit floats");
+  app->add_flag("--ascii", args->ascii, "Write PLY and STL as text instead of binary");
+  app->add_flag("--triangulate", args->triangulate, "Fan-triangulate input polygons instead of rejecting them");
+  app->add_flag("-q,--quiet", args->quiet, "Print nothing but errors and warnings");
+  command.app = app;
+  command.run = [args] { return run_remesh(*args); };
   return command;
 }
 

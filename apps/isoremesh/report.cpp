@@ -1,0 +1,128 @@
+#include "report.h"
+
+#include <fmt/core.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "isoremesh/errors.h"
+
+namespace isoremesh::cli {
+
+namespace {
+std::string topology_line(const Topology& t) {
+  return fmt::format("{} component{}, genus {}, {} boundary loop{}", t.components, t.components == 1 ? "" : "s",
+                     t.genus, t.boundary_loops, t.boundary_loops == 1 ? "" : "s");
+}
+}  // namespace
+
+void print_summary(const RunSummary& s) {
+  const auto& r = s.result;
+  fmt::print("isoremesh: {} -> {}\n", s.input_path, s.output_path);
+  fmt::print("  input    {:>9} vertices {:>9} faces   {}\n", s.input.num_vertices(), s.input.num_faces(),
+             topology_line(s.input_topology));
+  fmt::print("  output   {:>9} vertices {:>9} faces   {}\n", r.mesh.num_vertices(), r.mesh.num_faces(),
+             topology_line(s.output_topology));
+  double total = 0.0;
+  std::string stages;
+  for (const auto& t : s.timings) {
+    stages += fmt::format("{} {:.3f}  ", t.stage, t.seconds);
+    total += t.seconds;
+  }
+  fmt::print("  time     {:.3f} s   ({})\n", total, stages.substr(0, stages.size() - 2));
+  fmt::print("  quality  avg min angle {:.2f} deg   min angle {:.2f} deg   max angle {:.2f} deg   < 30 deg {:.2f}%\n",
+             s.angles.avg_min_angle_deg, s.angles.min_angle_deg, s.angles.max_angle_deg,
+             100.0 * s.angles.share_min_below_30);
+  fmt::print("           valence 6: {:.1f}%\n", 100.0 * s.angles.share_valence_6);
+  if (s.distance) {
+    fmt::print("  distance Hausdorff {:.3e} of the bbox diagonal (Metro box {:.3e}), mean {:.3e}, rms {:.3e}\n",
+               s.distance->relative_hausdorff, s.distance->metro_relative_hausdorff,
+               s.distance->mean / s.distance->diagonal, s.distance->rms / s.distance->diagonal);
+  }
+  fmt::print("  resample {} samples, {} original vertices removed, {} kept, {} budget removals, {} flips\n",
+             r.resample.surface_samples, r.resample.old_vertices_removed, r.resample.old_vertices_kept,
+             r.resample.budget_removals, r.resample.flips);
+  fmt::print("  relax    {} iterations, {} moves, {} refused, {} flips, last mean step {:.2e} edge\n",
+             r.relax.iterations, r.relax.moves, r.relax.skipped, r.relax.flips, r.relax.mean_step);
+  fmt::print("  result   {}\n", s.ok ? "ok: exact vertex count and the input's topology" : "FAILED");
+}
+
+void write_json_report(const std::string& path, const RunSummary& s) {
+  using nlohmann::json;
+  const auto& r = s.result;
+  auto finite = [](double x) { return std::isfinite(x) ? json(x) : json(nullptr); };
+  json j;
+  j["input"] = {{"path", s.input_path},
+                {"vertices", s.input.num_vertices()},
+                {"faces", s.input.num_faces()},
+                {"components", s.input_topology.components},
+                {"genus", s.input_topology.genus},
+                {"boundary_loops", s.input_topology.boundary_loops}};
+  j["output"] = {{"path", s.output_path},
+                 {"vertices", r.mesh.num_vertices()},
+                 {"faces", r.mesh.num_faces()},
+                 {"components", s.output_topology.components},
+                 {"genus", s.output_topology.genus},
+                 {"boundary_loops", s.output_topology.boundary_loops}};
+  json timings = json::object();
+  double total = 0.0;
+  for (const auto& t : s.timings) {
+    timings[t.stage] = t.seconds;
+    total += t.seconds;
+  }
+  timings["total"] = total;
+  j["timings_seconds"] = timings;
+  json histogram = json::object();
+  for (const auto& [valence, count] : s.angles.valence_histogram) histogram[std::to_string(valence)] = count;
+  j["quality"] = {{"avg_min_angle_deg", finite(s.angles.avg_min_angle_deg)},
+                  {"min_angle_deg", finite(s.angles.min_angle_deg)},
+                  {"max_angle_deg", finite(s.angles.max_angle_deg)},
+                  {"share_min_angle_below_30", finite(s.angles.share_min_below_30)},
+                  {"share_valence_6", finite(s.angles.share_valence_6)},
+                  {"valence_histogram", histogram}};
+  if (s.distance) {
+    j["distance"] = {{"hausdorff", s.distance->hausdorff},
+                     {"relative_hausdorff", s.distance->relative_hausdorff},
+                     {"metro_relative_hausdorff", s.distance->metro_relative_hausdorff},
+                     {"mean", s.distance->mean},
+                     {"rms", s.distance->rms},
+                     {"diagonal", s.distance->diagonal}};
+  }
+  j["resample"] = {{"surface_samples", r.resample.surface_samples},
+                   {"old_vertices_removed", r.resample.old_vertices_removed},
+                   {"old_vertices_kept", r.resample.old_vertices_kept},
+                   {"budget_removals", r.resample.budget_removals},
+                   {"flips", r.resample.flips}};
+  j["relax"] = {{"iterations", r.relax.iterations},
+                {"moves", r.relax.moves},
+                {"refused", r.relax.skipped},
+                {"flips", r.relax.flips},
+                {"last_mean_step_over_edge", r.relax.mean_step}};
+  j["warnings"] = r.warnings;
+  j["same_topology"] = same_topology(s.input_topology, s.output_topology);
+  j["ok"] = s.ok;
+
+  // Written like meshes: to a temporary file beside the target, renamed when complete.
+  const std::filesystem::path target(path);
+  std::filesystem::path temp = target;
+  temp += ".tmp";
+  {
+    std::ofstream out(temp);
+    out << j.dump(2) << '\n';
+    if (!out.good()) {
+      std::error_code ignored;
+      std::filesystem::remove(temp, ignored);
+      throw IOError(fmt::format("cannot write the report {}", path));
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(temp, target, ec);
+  if (ec) {
+    std::filesystem::remove(temp, ec);
+    throw IOError(fmt::format("cannot write the report {}", path));
+  }
+}
+
+}  // namespace isoremesh::cli

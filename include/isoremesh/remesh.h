@@ -1,0 +1,69 @@
+//! \file remesh.h
+//! Isotropic remeshing by direct resampling (Fuhrmann, Ackermann, Kalbe, Goesele, VMV 2010):
+//! pre-processing, resampling with an exact vertex budget and mutual tessellation, then Lloyd
+//! relaxation toward a centroidal Voronoi tessellation with every vertex on the input surface.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "isoremesh/mesh.h"
+
+namespace isoremesh {
+
+//! Called with the stage name and the fraction done in [0, 1]; return false to cancel (the
+//! call then throws RemeshFailure("cancelled")).
+using ProgressCallback = std::function<bool(std::string_view stage, double fraction)>;
+
+struct RemeshOptions {
+  std::size_t target_vertices = 0;  //!< N, the exact vertex count of the result (required)
+  int iterations = 100;             //!< Lloyd iterations (paper: 100)
+  std::uint64_t seed = 1;           //!< seed of the sampler; same seed, same output
+  int threads = 0;                  //!< worker threads for relaxation; 0 = all cores
+  double density_exponent = 2.0;    //!< CVT weight rho = d^exponent (ALGORITHM.md §9; [A] used 3)
+  std::string input_name = "input"; //!< how error messages name the input (e.g. its file name)
+  ProgressCallback progress;        //!< optional
+};
+
+struct StageTiming {
+  std::string stage;
+  double seconds = 0.0;
+};
+
+struct ResampleReport {
+  std::size_t surface_samples = 0;    //!< samples drawn on the surface
+  std::size_t old_vertices_removed = 0;
+  std::size_t old_vertices_kept = 0;  //!< originals that could not be deleted (they become ordinary vertices)
+  std::size_t budget_removals = 0;    //!< random new vertices deleted to meet the budget exactly
+  std::size_t flips = 0;              //!< Delaunay flips of the mutual tessellation
+};
+
+struct RelaxReport {
+  int iterations = 0;
+  std::size_t flips = 0;          //!< Delaunay flips between iterations
+  std::size_t moves = 0;          //!< vertex moves over all iterations
+  std::size_t skipped = 0;        //!< moves refused (no valid cell, or it would fold a triangle)
+  double mean_step = 0.0;         //!< mean move of the last iteration, relative to the mean edge length
+};
+
+struct RemeshResult {
+  TriangleMesh mesh;
+  //! For each output vertex, its point on the input mesh (input face index + barycentric).
+  std::vector<SurfacePoint> surface_points;
+  std::vector<StageTiming> timings;
+  std::vector<std::string> warnings;
+  ResampleReport resample;
+  RelaxReport relax;
+};
+
+//! Remeshes `input` to exactly options.target_vertices vertices with the input's topology.
+//! \throw InvalidInput if the input is not an orientable 2-manifold triangle mesh (see
+//!        validate_mesh), InvalidOptions if the budget is impossible for its topology,
+//!        RemeshFailure if a guarantee cannot be met or the progress callback cancelled.
+RemeshResult remesh(const TriangleMesh& input, const RemeshOptions& options);
+
+}  // namespace isoremesh

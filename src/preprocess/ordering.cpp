@@ -1,0 +1,86 @@
+// Tipsify triangle order (Sander, Nehab, Barczak 2007, via meshoptimizer's FIFO optimiser, which
+// is that algorithm) and the vertex order by first appearance (paper §3.1, §5 "Optimizations").
+// The face order is the processing path that carries the sampling residual (§4.2).
+#include <meshoptimizer.h>
+
+#include <algorithm>
+#include <array>
+
+#include "preprocess/preprocess.h"
+
+namespace isoremesh {
+
+namespace {
+std::vector<Index> first_appearance(const std::vector<unsigned>& indices, std::size_t num_vertices) {
+  std::vector<Index> order;
+  order.reserve(num_vertices);
+  std::vector<std::uint8_t> seen(num_vertices, 0);
+  for (unsigned v : indices)
+    if (!seen[v]) {
+      seen[v] = 1;
+      order.push_back(v);
+    }
+  for (std::size_t v = 0; v < num_vertices; ++v)
+    if (!seen[v]) order.push_back(static_cast<Index>(v));
+  return order;
+}
+}  // namespace
+
+std::vector<Index> reorder_for_locality(ReferenceMesh& reference, unsigned cache_size) {
+  const std::size_t nf = reference.num_faces();
+  const std::size_t nv = reference.num_vertices();
+  std::vector<unsigned> indices(3 * nf);
+  for (std::size_t f = 0; f < nf; ++f)
+    for (std::size_t i = 0; i < 3; ++i) indices[3 * f + i] = reference.faces[f][i];
+  std::vector<unsigned> optimized(indices.size());
+  meshopt_optimizeVertexCacheFifo(optimized.data(), indices.data(), indices.size(), nv, cache_size);
+
+  // meshoptimizer keeps each triangle's vertex cycle; recover which input face each output
+  // triangle is by matching its rotation-normalised triple.
+  struct Entry {
+    std::array<unsigned, 3> key;
+    Index face;
+  };
+  auto normalise = [](unsigned a, unsigned b, unsigned c) -> std::array<unsigned, 3> {
+    if (a <= b && a <= c) return {a, b, c};
+    if (b <= a && b <= c) return {b, c, a};
+    return {c, a, b};
+  };
+  std::vector<Entry> entries(nf);
+  for (std::size_t f = 0; f < nf; ++f)
+    entries[f] = {normalise(indices[3 * f], indices[3 * f + 1], indices[3 * f + 2]), static_cast<Index>(f)};
+  std::sort(entries.begin(), entries.end(), [](const Entry& x, const Entry& y) { return x.key < y.key; });
+  std::vector<std::uint8_t> taken(nf, 0);
+  std::vector<Index> face_order(nf);
+  for (std::size_t k = 0; k < nf; ++k) {
+    const auto key = normalise(optimized[3 * k], optimized[3 * k + 1], optimized[3 * k + 2]);
+    auto it = std::lower_bound(entries.begin(), entries.end(), key,
+                               [](const Entry& e, const std::array<unsigned, 3>& x) { return e.key < x; });
+    while (taken[it->face]) ++it;  // validated input has no duplicates; be safe anyway
+    taken[it->face] = 1;
+    face_order[k] = it->face;
+  }
+
+  const std::vector<Index> vertex_order = first_appearance(optimized, nv);
+  reference.permute(face_order, vertex_order);
+  return face_order;
+}
+
+std::vector<Index> locality_vertex_order(const std::vector<Triangle>& faces, Index num_vertices,
+                                         unsigned cache_size) {
+  std::vector<unsigned> indices(3 * faces.size());
+  for (std::size_t f = 0; f < faces.size(); ++f)
+    for (std::size_t i = 0; i < 3; ++i) indices[3 * f + i] = faces[f][i];
+  std::vector<unsigned> optimized(indices.size());
+  meshopt_optimizeVertexCacheFifo(optimized.data(), indices.data(), indices.size(), num_vertices, cache_size);
+  return first_appearance(optimized, num_vertices);
+}
+
+ReferenceMesh preprocess(const TriangleMesh& input, const PreprocessOptions& options) {
+  ReferenceMesh reference = ReferenceMesh::build(input);
+  compute_vertex_normals(reference);
+  if (options.reorder) reorder_for_locality(reference, options.tipsify_cache);
+  return reference;
+}
+
+}  // namespace isoremesh

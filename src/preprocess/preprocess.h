@@ -1,0 +1,30 @@
+// Pre-processing (paper §3.1): the reference mesh R is built from the validated input, given
+// angle-weighted pseudo-normals, and its faces and vertices reordered for locality (Tipsify).
+// R is read-only for every later stage.
+#pragma once
+
+#include "mesh/reference_mesh.h"
+
+namespace isoremesh {
+
+struct PreprocessOptions {
+  bool reorder = true;           //!< Tipsify face order + first-appearance vertex order
+  unsigned tipsify_cache = 24;   //!< FIFO cache size of Tipsify (ALGORITHM.md §4; [A] uses 24)
+};
+
+//! Angle-weighted pseudo-normals [Thürmer & Wüthrich 98], ALGORITHM.md §1.
+void compute_vertex_normals(ReferenceMesh& reference);
+
+//! Tipsify [Sander, Nehab, Barczak 07] face order, then vertices renumbered by first
+//! appearance in that order (unreferenced vertices last). Returns the face order applied.
+std::vector<Index> reorder_for_locality(ReferenceMesh& reference, unsigned cache_size = 24);
+
+//! The vertex order by first appearance along the Tipsify order of `faces` (unreferenced
+//! vertices last): new vertex k = old vertex order[k]. Used for E before relaxation (§5).
+std::vector<Index> locality_vertex_order(const std::vector<Triangle>& faces, Index num_vertices,
+                                         unsigned cache_size = 24);
+
+//! The whole pre-processing stage for a validated input mesh.
+ReferenceMesh preprocess(const TriangleMesh& input, const PreprocessOptions& options = {});
+
+}  // namespace isoremesh
