@@ -84,7 +84,7 @@ TriangleMesh bumpy_torus(int target_vertices = 50'000, std::uint64_t seed = 1);
 //! outwards, closed if f > 0 on the grid's boundary. Vertices are shared by lattice edge and
 //! kept at least 1% of the edge away from its ends, so no face is degenerate; samples with
 //! f == 0 count as outside. \pre lo < hi componentwise, 1 <= resolution <= 2000, f finite.
-TriangleMesh marching_tetrahedra(const std::function<double(const Vec3&)>& f, const Vec3& lo,
-                                 const Vec3& hi, int resolution);
+TriangleMesh marching_tetrahedra(const std::function<double(const Vec3&)>& f, const Vec3& lo, const Vec3& hi,
+                                 int resolution);
 
 }  // namespace isoremesh::shapes

@@ -2,8 +2,11 @@
 // cylinder and the capped cylinder (flat caps meeting the side in two circular creases).
 #include <fmt/core.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <string_view>
+#include <vector>
 
 #include "isoremesh/shapes.h"
 #include "shapes/builder.h"
@@ -15,14 +18,19 @@ using detail::add_quad;
 using detail::require;
 using detail::to_index;
 
-double angle(int i, int n) { return 2.0 * std::numbers::pi * static_cast<double>(i) / static_cast<double>(n); }
+double angle(int i, int n) {
+  return 2.0 * std::numbers::pi * static_cast<double>(i) / static_cast<double>(n);
+}
 
 void check_cylinder(std::string_view shape, double radius, double height, int segments, int rings) {
-  require(radius > 0.0 && std::isfinite(radius), shape, fmt::format("radius must be positive, got {}", radius));
-  require(height > 0.0 && std::isfinite(height), shape, fmt::format("height must be positive, got {}", height));
+  require(radius > 0.0 && std::isfinite(radius), shape,
+          fmt::format("radius must be positive, got {}", radius));
+  require(height > 0.0 && std::isfinite(height), shape,
+          fmt::format("height must be positive, got {}", height));
   require(segments >= 3 && segments <= 1'000'000, shape,
           fmt::format("segments must be in [3, 1000000], got {}", segments));
-  require(rings >= 1 && rings <= 1'000'000, shape, fmt::format("rings must be in [1, 1000000], got {}", rings));
+  require(rings >= 1 && rings <= 1'000'000, shape,
+          fmt::format("rings must be in [1, 1000000], got {}", rings));
   require(static_cast<double>(segments) * (rings + 1) < 1e9, shape, "too many vertices");
 }
 
@@ -34,7 +42,8 @@ void add_side(TriangleMesh& mesh, double radius, double height, int segments, in
   for (int j = 0; j <= rings; ++j) {
     const double z = -0.5 * height + height * static_cast<double>(j) / static_cast<double>(rings);
     for (int i = 0; i < segments; ++i)
-      mesh.positions.push_back({radius * std::cos(angle(i, segments)), radius * std::sin(angle(i, segments)), z});
+      mesh.positions.push_back(
+          {radius * std::cos(angle(i, segments)), radius * std::sin(angle(i, segments)), z});
   }
   const auto id = [&](int i, int j) { return base + to_index(j * segments + i % segments); };
   for (int j = 0; j < rings; ++j)
@@ -43,12 +52,11 @@ void add_side(TriangleMesh& mesh, double radius, double height, int segments, in
 
 // A flat cap at height z closing the side's circle whose vertices start at index rim: a centre
 // vertex and cap_rings - 1 inner circles of `segments` vertices; normal +z when top, else -z.
+// circle[c] is the first vertex of circle c, c = 0 the rim.
 void add_cap(TriangleMesh& mesh, Index rim, double radius, double z, int segments, int cap_rings, bool top) {
-  // circle[c] is the first vertex of circle c, c = 0 the rim, c = cap_rings the centre.
-  std::vector<Index> circle(static_cast<std::size_t>(cap_rings) + 1);
-  circle[0] = rim;
+  std::vector<Index> circle{rim};
   for (int c = 1; c < cap_rings; ++c) {
-    circle[static_cast<std::size_t>(c)] = static_cast<Index>(mesh.positions.size());
+    circle.push_back(static_cast<Index>(mesh.positions.size()));
     const double rc = radius * static_cast<double>(cap_rings - c) / static_cast<double>(cap_rings);
     for (int i = 0; i < segments; ++i)
       mesh.positions.push_back({rc * std::cos(angle(i, segments)), rc * std::sin(angle(i, segments)), z});
@@ -87,7 +95,8 @@ TriangleMesh uv_torus(double major_radius, double minor_radius, int nu, int nv) 
     const double v = angle(j, nv);
     const double rho = major_radius + minor_radius * std::cos(v);
     for (int i = 0; i < nu; ++i)
-      mesh.positions.push_back({rho * std::cos(angle(i, nu)), rho * std::sin(angle(i, nu)), minor_radius * std::sin(v)});
+      mesh.positions.push_back(
+          {rho * std::cos(angle(i, nu)), rho * std::sin(angle(i, nu)), minor_radius * std::sin(v)});
   }
   // d/du × d/dv points outwards (at u = v = 0 it is +x), so this quad order is counter-clockwise.
   const auto id = [&](int i, int j) { return to_index((j % nv) * nu + i % nu); };
@@ -109,7 +118,8 @@ TriangleMesh capped_cylinder(double radius, double height, int segments, int rin
           fmt::format("cap_rings must be in [0, 1000000], got {}", cap_rings));
   if (cap_rings == 0) {
     // Radial steps about as long as the side's arcs: radius / cap_rings ≈ 2π·radius / segments.
-    cap_rings = std::max(1, static_cast<int>(std::lround(static_cast<double>(segments) / (2.0 * std::numbers::pi))));
+    cap_rings =
+        std::max(1, static_cast<int>(std::lround(static_cast<double>(segments) / (2.0 * std::numbers::pi))));
   }
   TriangleMesh mesh;
   add_side(mesh, radius, height, segments, rings);
