@@ -16,6 +16,23 @@ constexpr Index face_edge(Index f, int i) { return 3 * f + static_cast<Index>(i)
 constexpr Index face_of(Index fe) { return fe / 3; }
 constexpr int edge_of(Index fe) { return static_cast<int>(fe % 3); }
 
+//! A backbone of the feature skeleton (paper §3.1): a chain of feature edges. Open backbones run
+//! from a corner to a corner (possibly the same one); closed backbones are loops without corners
+//! (their last vertex connects back to the first). Each edge is also given as the face edge
+//! 3f+i of R that runs from vertices[k] to vertices[k+1] (on a boundary, the only one).
+struct Backbone {
+  std::vector<Index> vertices;
+  std::vector<Index> edges;  //!< edges.size() == vertices.size() - 1 (open) or vertices.size() (closed)
+  bool closed = false;
+};
+
+struct FeatureSkeleton {
+  std::vector<Backbone> backbones;
+  std::vector<Index> corners;  //!< distinct corner vertices, ascending
+  std::size_t open_backbones = 0;
+  std::size_t feature_edges = 0;
+};
+
 struct ReferenceMesh {
   std::vector<Vec3> positions;
   std::vector<Triangle> faces;
@@ -30,6 +47,8 @@ struct ReferenceMesh {
   std::vector<double> density;       //!< per vertex, > 0; all 1 for uniform remeshing
   //! feature[3f+i] != 0 when local edge i of f is a feature (crease or boundary) edge.
   std::vector<std::uint8_t> feature;
+  //! Backbones and corners, built from `feature` in pre-processing.
+  FeatureSkeleton skeleton;
   //! For each reference face, the input face it came from (pre-processing permutes faces), and
   //! for each reference vertex the input vertex.
   std::vector<Index> input_face;

@@ -76,10 +76,12 @@ std::vector<Index> locality_vertex_order(const std::vector<Triangle>& faces, Ind
   return first_appearance(optimized, num_vertices);
 }
 
-ReferenceMesh preprocess(const TriangleMesh& input, const PreprocessOptions& options) {
+ReferenceMesh preprocess(const TriangleMesh& input, const PreprocessOptions& options, std::string_view name) {
   ReferenceMesh reference = ReferenceMesh::build(input);
+  tag_feature_edges(reference, options.features, name);
   compute_vertex_normals(reference);
   if (options.reorder) reorder_for_locality(reference, options.tipsify_cache);
+  reference.skeleton = build_skeleton(reference, options.features.corner_angle_deg);
   return reference;
 }
 

@@ -4,12 +4,14 @@
 #pragma once
 
 #include "mesh/reference_mesh.h"
+#include "preprocess/features.h"
 
 namespace isoremesh {
 
 struct PreprocessOptions {
   bool reorder = true;           //!< Tipsify face order + first-appearance vertex order
   unsigned tipsify_cache = 24;   //!< FIFO cache size of Tipsify (ALGORITHM.md §4; [A] uses 24)
+  FeatureOptions features;       //!< crease detection and user edges (vertex ids of the input)
 };
 
 //! Angle-weighted pseudo-normals [Thürmer & Wüthrich 98], ALGORITHM.md §1.
@@ -25,6 +27,7 @@ std::vector<Index> locality_vertex_order(const std::vector<Triangle>& faces, Ind
                                          unsigned cache_size = 24);
 
 //! The whole pre-processing stage for a validated input mesh.
-ReferenceMesh preprocess(const TriangleMesh& input, const PreprocessOptions& options = {});
+ReferenceMesh preprocess(const TriangleMesh& input, const PreprocessOptions& options = {},
+                         std::string_view name = "input");
 
 }  // namespace isoremesh

@@ -1,0 +1,149 @@
+// Feature extraction by naive dihedral thresholding (paper §3.1) and backbone chaining
+// (ALGORITHM.md §2.2): corners are vertices of feature valence != 2, optionally also sharp turns.
+#include "preprocess/features.h"
+
+#include <fmt/core.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "isoremesh/errors.h"
+
+namespace isoremesh {
+
+void tag_feature_edges(ReferenceMesh& r, const FeatureOptions& options, std::string_view name) {
+  if (options.angle_deg >= 0.0) {
+    const double threshold = std::cos(options.angle_deg * std::numbers::pi / 180.0);
+    for (Index fe = 0; fe < r.across.size(); ++fe) {
+      const Index other = r.across[fe];
+      if (other == kInvalidIndex || other < fe) continue;
+      if (dot(r.face_normals[face_of(fe)], r.face_normals[face_of(other)]) <= threshold)
+        r.feature[fe] = r.feature[other] = 1;
+    }
+  }
+  if (options.user_edges.empty()) return;
+  struct Key {
+    std::uint64_t key;
+    Index fe;
+  };
+  std::vector<Key> keys;
+  keys.reserve(r.across.size());
+  auto key_of = [](Index a, Index b) {
+    return (static_cast<std::uint64_t>(std::min(a, b)) << 32U) | std::max(a, b);
+  };
+  for (Index f = 0; f < r.num_faces(); ++f)
+    for (int i = 0; i < 3; ++i)
+      keys.push_back({key_of(r.faces[f][static_cast<std::size_t>(i)], r.faces[f][static_cast<std::size_t>((i + 1) % 3)]),
+                      face_edge(f, i)});
+  std::sort(keys.begin(), keys.end(), [](const Key& a, const Key& b) { return a.key < b.key; });
+  for (const auto& [a, b] : options.user_edges) {
+    const std::uint64_t k = key_of(a, b);
+    auto it = std::lower_bound(keys.begin(), keys.end(), k, [](const Key& x, std::uint64_t y) { return x.key < y; });
+    if (a == b || a >= r.num_vertices() || b >= r.num_vertices() || it == keys.end() || it->key != k)
+      throw InvalidInput(fmt::format("{}: the feature edge ({}, {}) is not an edge of the mesh", name, a, b));
+    r.feature[it->fe] = 1;
+    if (r.across[it->fe] != kInvalidIndex) r.feature[r.across[it->fe]] = 1;
+  }
+}
+
+FeatureSkeleton build_skeleton(const ReferenceMesh& r, double corner_angle_deg) {
+  FeatureSkeleton skeleton;
+  const Index nv = r.num_vertices();
+  // One canonical face edge per undirected feature edge: the boundary one, or the lower id.
+  std::vector<Index> edges;
+  for (Index fe = 0; fe < r.feature.size(); ++fe)
+    if (r.feature[fe] && (r.across[fe] == kInvalidIndex || fe < r.across[fe])) edges.push_back(fe);
+  skeleton.feature_edges = edges.size();
+  auto endpoints = [&](Index fe) -> std::array<Index, 2> {
+    const Triangle& t = r.faces[face_of(fe)];
+    return {t[static_cast<std::size_t>(edge_of(fe))], t[static_cast<std::size_t>((edge_of(fe) + 1) % 3)]};
+  };
+  // Feature edges per vertex (CSR).
+  std::vector<Index> offset(nv + 1, 0);
+  for (Index e : edges)
+    for (Index v : endpoints(e)) ++offset[v + 1];
+  for (Index v = 0; v < nv; ++v) offset[v + 1] += offset[v];
+  std::vector<Index> incident(offset[nv]);
+  {
+    std::vector<Index> fill(offset.begin(), offset.end() - 1);
+    for (Index k = 0; k < edges.size(); ++k)
+      for (Index v : endpoints(edges[k])) incident[fill[v]++] = k;
+  }
+  const double turn_threshold = corner_angle_deg * std::numbers::pi / 180.0;
+  std::vector<std::uint8_t> corner(nv, 0);
+  for (Index v = 0; v < nv; ++v) {
+    const Index phi = offset[v + 1] - offset[v];
+    if (phi == 0) continue;
+    if (phi != 2) {
+      corner[v] = 1;
+    } else if (corner_angle_deg >= 0.0) {
+      const auto e0 = endpoints(edges[incident[offset[v]]]);
+      const auto e1 = endpoints(edges[incident[offset[v] + 1]]);
+      const Index a = e0[0] == v ? e0[1] : e0[0];
+      const Index b = e1[0] == v ? e1[1] : e1[0];
+      const Vec3 in = r.positions[v] - r.positions[a];
+      const Vec3 out = r.positions[b] - r.positions[v];
+      const double turn = std::atan2(norm(cross(in, out)), dot(in, out));
+      if (turn > turn_threshold) corner[v] = 1;
+    }
+    if (corner[v]) skeleton.corners.push_back(v);
+  }
+  std::vector<std::uint8_t> consumed(edges.size(), 0);
+  auto other_edge = [&](Index v, Index k) {
+    return incident[offset[v]] == k ? incident[offset[v] + 1] : incident[offset[v]];
+  };
+  auto other_end = [&](Index k, Index v) {
+    const auto e = endpoints(edges[k]);
+    return e[0] == v ? e[1] : e[0];
+  };
+  for (Index k0 = 0; k0 < edges.size(); ++k0) {
+    if (consumed[k0]) continue;
+    consumed[k0] = 1;
+    const auto [a, b] = endpoints(edges[k0]);
+    Backbone bb;
+    bb.vertices = {a, b};
+    bb.edges = {edges[k0]};
+    // Forward from b.
+    Index v = b, k = k0;
+    while (!corner[v]) {
+      const Index next = other_edge(v, k);
+      if (consumed[next]) break;  // cannot happen for phi == 2 chains, but never loop forever
+      consumed[next] = 1;
+      const Index w = other_end(next, v);
+      bb.edges.push_back(edges[next]);
+      if (w == a && !corner[a]) {
+        bb.closed = true;
+        break;
+      }
+      bb.vertices.push_back(w);
+      v = w;
+      k = next;
+    }
+    if (!bb.closed) {
+      // Backward from a.
+      std::vector<Index> front_vertices, front_edges;
+      v = a;
+      k = k0;
+      while (!corner[v]) {
+        const Index next = other_edge(v, k);
+        if (consumed[next]) break;
+        consumed[next] = 1;
+        const Index w = other_end(next, v);
+        front_edges.push_back(edges[next]);
+        front_vertices.push_back(w);
+        v = w;
+        k = next;
+      }
+      std::reverse(front_vertices.begin(), front_vertices.end());
+      std::reverse(front_edges.begin(), front_edges.end());
+      bb.vertices.insert(bb.vertices.begin(), front_vertices.begin(), front_vertices.end());
+      bb.edges.insert(bb.edges.begin(), front_edges.begin(), front_edges.end());
+      ++skeleton.open_backbones;
+    }
+    skeleton.backbones.push_back(std::move(bb));
+  }
+  return skeleton;
+}
+
+}  // namespace isoremesh

@@ -1,0 +1,30 @@
+// Feature edges and the feature skeleton (paper §3.1; ALGORITHM.md §2): edges whose face
+// normals differ by at least a threshold angle, user-tagged edges and boundary edges, chained
+// into open backbones (between corners) and closed backbones (loops without corners).
+#pragma once
+
+#include <array>
+#include <string_view>
+#include <vector>
+
+#include "mesh/reference_mesh.h"
+
+namespace isoremesh {
+
+struct FeatureOptions {
+  double angle_deg = -1.0;  //!< tag edges whose face normals differ by >= this angle; < 0: off
+  //! User-tagged edges as pairs of (reference) vertex indices; each must be an edge of R.
+  std::vector<std::array<Index, 2>> user_edges;
+  //! A vertex on a feature line whose two feature edges turn by more than this becomes a
+  //! corner; < 0: off (corners are then the vertices with feature valence != 2).
+  double corner_angle_deg = -1.0;
+};
+
+//! Sets R.feature for crease and user edges (boundary edges are features already).
+//! \throw InvalidInput naming the pair if a user edge is not an edge of R.
+void tag_feature_edges(ReferenceMesh& reference, const FeatureOptions& options, std::string_view name = "input");
+
+//! Chains R's feature edges into backbones and finds the corners; linear in the feature edges.
+FeatureSkeleton build_skeleton(const ReferenceMesh& reference, double corner_angle_deg = -1.0);
+
+}  // namespace isoremesh
