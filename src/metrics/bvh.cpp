@@ -1,0 +1,329 @@
+// Exact point-to-triangle distance [Ericson, Real-Time Collision Detection, §5.1.5: Voronoi
+// regions of the vertices, edges and face] and a bounding-volume hierarchy over triangles
+// (median split on centroids along the widest axis) for closest-point queries, as Metro's
+// error measure needs (§12). Boxes and triangles are double precision, stored in leaf order.
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+#include "isoremesh/metrics.h"
+#include "metrics/edge_table.h"
+
+namespace isoremesh {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+Vec3 closest_point_on_segment(const Vec3& p, const Vec3& a, const Vec3& b) {
+  const Vec3 ab = b - a;
+  const double len2 = squared_norm(ab);
+  if (!(len2 > 0.0)) return a;
+  const double t = std::clamp(dot(p - a, ab) / len2, 0.0, 1.0);
+  return a + t * ab;
+}
+
+// Ericson's region walk for a triangle known to be non-degenerate.
+Vec3 closest_point_regular(const Vec3& p, const Vec3& a, const Vec3& ab, const Vec3& ac) {
+  const Vec3 ap = p - a;
+  const double d1 = dot(ab, ap);
+  const double d2 = dot(ac, ap);
+  if (d1 <= 0.0 && d2 <= 0.0) return a;  // vertex region a
+
+  const Vec3 b = a + ab;
+  const Vec3 bp = p - b;
+  const double d3 = dot(ab, bp);
+  const double d4 = dot(ac, bp);
+  if (d3 >= 0.0 && d4 <= d3) return b;  // vertex region b
+
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0) return a + (d1 / (d1 - d3)) * ab;  // edge ab
+
+  const Vec3 c = a + ac;
+  const Vec3 cp = p - c;
+  const double d5 = dot(ab, cp);
+  const double d6 = dot(ac, cp);
+  if (d6 >= 0.0 && d5 <= d6) return c;  // vertex region c
+
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0) return a + (d2 / (d2 - d6)) * ac;  // edge ac
+
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0.0 && d4 - d3 >= 0.0 && d5 - d6 >= 0.0) {  // edge bc
+    const double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+    return b + w * (c - b);
+  }
+  const double inv = 1.0 / (va + vb + vc);  // face region
+  return a + (vb * inv) * ab + (vc * inv) * ac;
+}
+
+// A triangle whose area is negligible against its longest side is treated as its sides: the
+// face-region formula divides by |ab x ac|^2.
+bool is_degenerate(const Vec3& ab, const Vec3& ac) {
+  const Vec3 bc = ac - ab;
+  const double l2 = std::max({squared_norm(ab), squared_norm(ac), squared_norm(bc)});
+  return !(norm(cross(ab, ac)) > 1e-12 * l2);
+}
+
+Vec3 closest_point_degenerate(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
+  const std::array<Vec3, 3> candidates{closest_point_on_segment(p, a, b), closest_point_on_segment(p, b, c),
+                                       closest_point_on_segment(p, c, a)};
+  std::size_t best = 0;
+  double best_d2 = squared_norm(p - candidates[0]);
+  for (std::size_t i = 1; i < 3; ++i) {
+    const double d2 = squared_norm(p - candidates[i]);
+    if (d2 < best_d2) {
+      best_d2 = d2;
+      best = i;
+    }
+  }
+  return candidates[best];
+}
+
+struct Box {
+  Vec3 lo{kInf, kInf, kInf};
+  Vec3 hi{-kInf, -kInf, -kInf};
+
+  void extend(const Vec3& p) {
+    lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
+    hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
+  }
+  void extend(const Box& b) {
+    extend(b.lo);
+    extend(b.hi);
+  }
+  [[nodiscard]] double squared_distance(const Vec3& p) const {
+    const double dx = std::max({lo.x - p.x, 0.0, p.x - hi.x});
+    const double dy = std::max({lo.y - p.y, 0.0, p.y - hi.y});
+    const double dz = std::max({lo.z - p.z, 0.0, p.z - hi.z});
+    return dx * dx + dy * dy + dz * dz;
+  }
+};
+
+}  // namespace
+
+Vec3 closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
+  const Vec3 ab = b - a;
+  const Vec3 ac = c - a;
+  if (is_degenerate(ab, ac)) return closest_point_degenerate(p, a, b, c);
+  return closest_point_regular(p, a, ab, ac);
+}
+
+struct TriangleBvh::Impl {
+  // 32 bytes: two nodes per cache line. The box is stored in single precision rounded outwards,
+  // so it still contains its triangles and the box distance stays a lower bound.
+  struct Node {
+    std::array<float, 3> lo{};
+    std::array<float, 3> hi{};
+    std::uint32_t first = 0;  // leaf: first triangle; inner: right child (left child is this + 1)
+    std::uint32_t count = 0;  // leaf: number of triangles; inner: 0
+
+    void set_box(const Box& b) {
+      for (int k = 0; k < 3; ++k) {
+        lo[k] = static_cast<float>(b.lo[k]);
+        if (static_cast<double>(lo[k]) > b.lo[k]) lo[k] = std::nextafter(lo[k], -std::numeric_limits<float>::infinity());
+        hi[k] = static_cast<float>(b.hi[k]);
+        if (static_cast<double>(hi[k]) < b.hi[k]) hi[k] = std::nextafter(hi[k], std::numeric_limits<float>::infinity());
+      }
+    }
+    [[nodiscard]] double squared_distance(const Vec3& p) const {
+      double d2 = 0.0;
+      for (int k = 0; k < 3; ++k) {
+        const double below = static_cast<double>(lo[k]) - p[k];
+        const double above = p[k] - static_cast<double>(hi[k]);
+        const double d = below > 0.0 ? below : (above > 0.0 ? above : 0.0);
+        d2 += d * d;
+      }
+      return d2;
+    }
+  };
+  struct Tri {
+    Vec3 a, ab, ac;
+    Index face;
+    bool degenerate;
+  };
+  static constexpr std::uint32_t kLeafSize = 4;
+
+  std::vector<Node> nodes;
+  std::vector<Tri> tris;
+  std::vector<std::uint32_t> slot_of_face;  // face -> index in tris, or ~0 if left out
+  std::vector<std::uint32_t> parent;        // node -> parent node (root: 0)
+  std::vector<std::uint32_t> leaf_of_slot;  // index in tris -> its leaf node
+
+  [[nodiscard]] Vec3 closest_on(const Tri& t, const Vec3& p) const {
+    if (t.degenerate) return closest_point_degenerate(p, t.a, t.a + t.ab, t.a + t.ac);
+    return closest_point_regular(p, t.a, t.ab, t.ac);
+  }
+
+  std::uint32_t build(std::vector<std::uint32_t>& order, const std::vector<Vec3>& centroids,
+                      const std::vector<Box>& boxes, std::uint32_t begin, std::uint32_t end) {
+    const auto index = static_cast<std::uint32_t>(nodes.size());
+    nodes.emplace_back();
+    parent.push_back(0);
+    Box box;
+    Box centroid_box;
+    for (std::uint32_t i = begin; i < end; ++i) {
+      box.extend(boxes[order[i]]);
+      centroid_box.extend(centroids[order[i]]);
+    }
+    nodes[index].set_box(box);
+    if (end - begin <= kLeafSize) {
+      nodes[index].first = begin;
+      nodes[index].count = end - begin;
+      for (std::uint32_t i = begin; i < end; ++i) leaf_of_slot[i] = index;
+      return index;
+    }
+    const Vec3 extent = centroid_box.hi - centroid_box.lo;
+    const int axis = extent.x >= extent.y && extent.x >= extent.z ? 0 : (extent.y >= extent.z ? 1 : 2);
+    const std::uint32_t mid = begin + (end - begin) / 2;
+    std::nth_element(order.begin() + begin, order.begin() + mid, order.begin() + end,
+                     [&](std::uint32_t x, std::uint32_t y) {
+                       const double cx = centroids[x][axis];
+                       const double cy = centroids[y][axis];
+                       return cx < cy || (cx == cy && x < y);
+                     });
+    const std::uint32_t left = build(order, centroids, boxes, begin, mid);
+    const std::uint32_t right = build(order, centroids, boxes, mid, end);
+    nodes[index].first = right;
+    parent[left] = parent[right] = index;
+    return index;
+  }
+
+  void test_leaf(const Node& leaf, const Vec3& p, double& best_d2, std::uint32_t& best_slot, Vec3& best_point) const {
+    for (std::uint32_t i = leaf.first; i < leaf.first + leaf.count; ++i) {
+      const Vec3 q = closest_on(tris[i], p);
+      const double d2 = squared_norm(p - q);
+      if (d2 < best_d2) {
+        best_d2 = d2;
+        best_slot = i;
+        best_point = q;
+      }
+    }
+  }
+
+  // Depth-first search of the subtree at `root`, nearer child first, pruned by the best squared
+  // distance so far.
+  void search(std::uint32_t root, const Vec3& p, double& best_d2, std::uint32_t& best_slot, Vec3& best_point) const {
+    struct Entry {
+      std::uint32_t node;
+      double d2;
+    };
+    std::array<Entry, 128> stack;  // depth of a median-split tree is about log2(#F / 4)
+    std::size_t top = 0;
+    const double root_d2 = nodes[root].squared_distance(p);
+    if (root_d2 >= best_d2) return;
+    stack[top++] = {root, root_d2};
+    while (top > 0) {
+      const Entry e = stack[--top];
+      if (e.d2 >= best_d2) continue;
+      const Node& n = nodes[e.node];
+      if (n.count > 0) {
+        test_leaf(n, p, best_d2, best_slot, best_point);
+        continue;
+      }
+      const std::uint32_t left = e.node + 1;
+      const std::uint32_t right = n.first;
+      const double dl = nodes[left].squared_distance(p);
+      const double dr = nodes[right].squared_distance(p);
+      const bool left_first = dl <= dr;
+      const Entry nearer = left_first ? Entry{left, dl} : Entry{right, dr};
+      const Entry farther = left_first ? Entry{right, dr} : Entry{left, dl};
+      if (farther.d2 < best_d2) stack[top++] = farther;
+      if (nearer.d2 < best_d2) stack[top++] = nearer;
+    }
+  }
+
+  // Coherent queries: start in the leaf of a nearby triangle and walk up, searching the sibling
+  // subtree at every level. Every subtree is still visited or pruned, so the answer is exact;
+  // but the upper levels cost one box test each instead of a descent from the root.
+  void search_from(std::uint32_t slot, const Vec3& p, double& best_d2, std::uint32_t& best_slot, Vec3& best_point) const {
+    std::uint32_t node = leaf_of_slot[slot];
+    test_leaf(nodes[node], p, best_d2, best_slot, best_point);
+    while (node != 0) {
+      const std::uint32_t up = parent[node];
+      const std::uint32_t sibling = node == up + 1 ? nodes[up].first : up + 1;
+      search(sibling, p, best_d2, best_slot, best_point);
+      node = up;
+    }
+  }
+
+  [[nodiscard]] Hit query(const Vec3& p, double best_d2, std::uint32_t hint_slot) const {
+    Hit hit;
+    hit.distance = kInf;
+    if (nodes.empty()) return hit;
+    Vec3 best_point;
+    std::uint32_t best_slot = ~std::uint32_t{0};
+    if (hint_slot != ~std::uint32_t{0})
+      search_from(hint_slot, p, best_d2, best_slot, best_point);
+    else
+      search(0, p, best_d2, best_slot, best_point);
+    if (best_slot == ~std::uint32_t{0}) return hit;
+    hit.distance = std::sqrt(best_d2);
+    hit.face = tris[best_slot].face;
+    hit.point = best_point;
+    return hit;
+  }
+};
+
+TriangleBvh::TriangleBvh(const TriangleMesh& mesh) : impl_(std::make_unique<Impl>()) {
+  const std::size_t nv = mesh.positions.size();
+  impl_->slot_of_face.assign(mesh.faces.size(), ~std::uint32_t{0});
+  std::vector<Index> usable;
+  for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
+    const Triangle& t = mesh.faces[f];
+    if (metrics::classify_face(t, nv) == metrics::FaceKind::kInvalidIndex) continue;
+    if (!is_finite(mesh.positions[t[0]]) || !is_finite(mesh.positions[t[1]]) || !is_finite(mesh.positions[t[2]]))
+      continue;
+    usable.push_back(static_cast<Index>(f));
+  }
+  const auto n = static_cast<std::uint32_t>(usable.size());
+  if (n == 0) return;
+  std::vector<Vec3> centroids(n);
+  std::vector<Box> boxes(n);
+  for (std::uint32_t i = 0; i < n; ++i) {
+    const Triangle& t = mesh.faces[usable[i]];
+    for (const Index v : t) boxes[i].extend(mesh.positions[v]);
+    centroids[i] = (mesh.positions[t[0]] + mesh.positions[t[1]] + mesh.positions[t[2]]) / 3.0;
+  }
+  std::vector<std::uint32_t> order(n);
+  std::iota(order.begin(), order.end(), 0U);
+  impl_->nodes.reserve(2 * static_cast<std::size_t>(n) / Impl::kLeafSize + 1);
+  impl_->leaf_of_slot.resize(n);
+  impl_->build(order, centroids, boxes, 0, n);
+  impl_->tris.reserve(n);
+  for (std::uint32_t i = 0; i < n; ++i) {
+    const Index f = usable[order[i]];
+    const Triangle& t = mesh.faces[f];
+    const Vec3& a = mesh.positions[t[0]];
+    const Vec3 ab = mesh.positions[t[1]] - a;
+    const Vec3 ac = mesh.positions[t[2]] - a;
+    impl_->tris.push_back({a, ab, ac, f, is_degenerate(ab, ac)});
+    impl_->slot_of_face[f] = i;
+  }
+}
+
+TriangleBvh::~TriangleBvh() = default;
+TriangleBvh::TriangleBvh(TriangleBvh&&) noexcept = default;
+TriangleBvh& TriangleBvh::operator=(TriangleBvh&&) noexcept = default;
+
+TriangleBvh::Hit TriangleBvh::closest(const Vec3& p) const { return impl_->query(p, kInf, ~std::uint32_t{0}); }
+
+TriangleBvh::Hit TriangleBvh::closest(const Vec3& p, Index hint) const {
+  if (hint >= impl_->slot_of_face.size()) return closest(p);
+  return impl_->query(p, kInf, impl_->slot_of_face[hint]);
+}
+
+TriangleBvh::Hit TriangleBvh::closest_within(const Vec3& p, double max_distance) const {
+  // Squared bound nudged up so that a triangle at exactly max_distance is still found.
+  const double bound = max_distance * max_distance * (1.0 + 4 * std::numeric_limits<double>::epsilon());
+  Hit hit = impl_->query(p, std::nextafter(bound, kInf), ~std::uint32_t{0});
+  if (hit.face == kInvalidIndex || hit.distance > max_distance) return Hit{kInf, kInvalidIndex, {}};
+  return hit;
+}
+
+bool TriangleBvh::empty() const { return impl_->tris.empty(); }
+std::size_t TriangleBvh::num_triangles() const { return impl_->tris.size(); }
+
+}  // namespace isoremesh
