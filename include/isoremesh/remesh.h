@@ -36,6 +36,7 @@ struct StageTiming {
 
 struct ResampleReport {
   std::size_t surface_samples = 0;    //!< samples drawn on the surface
+  std::size_t feature_samples = 0;    //!< samples on the feature skeleton, corners included
   std::size_t old_vertices_removed = 0;
   std::size_t old_vertices_kept = 0;  //!< originals that could not be deleted (they become ordinary vertices)
   std::size_t budget_removals = 0;    //!< random new vertices deleted to meet the budget exactly

@@ -59,19 +59,59 @@ struct LoopSplitter {
     const int n = static_cast<int>(loop.size());
     double min_distance = std::numeric_limits<double>::max();
     // Chain i -> j (exclusive) must lie strictly on one side, chain j -> i on the other.
+    // For a counter-clockwise loop (seen along the normal) the chain i -> j lies on the side of
+    // +m, the chain j -> i on the side of -m.
     for (int k = i + 1; k < j; ++k) {
       const double s = dot(positions[loop[static_cast<std::size_t>(k)]] - xa, m);
-      if (!(s < 0.0)) return -1.0;
-      min_distance = std::min(min_distance, -s);
+      if (!(s > 0.0)) return -1.0;
+      min_distance = std::min(min_distance, s);
     }
     for (int k = j + 1; k < i + n; ++k) {
       const double s = dot(positions[loop[static_cast<std::size_t>(k % n)]] - xa, m);
-      if (!(s > 0.0)) return -1.0;
-      min_distance = std::min(min_distance, s);
+      if (!(s < 0.0)) return -1.0;
+      min_distance = std::min(min_distance, -s);
     }
     return min_distance * min_distance / length2;
   }
 };
+
+// Minimum over the triangles of the sine of their smallest angle, or -1 if a triangle turns
+// against the normal or is degenerate.
+double fan_quality(const std::vector<Vec3>& positions, const std::vector<Triangle>& triangles, const Vec3& normal) {
+  double quality = 1.0;
+  for (const Triangle& t : triangles) {
+    const Vec3& a = positions[t[0]];
+    const Vec3& b = positions[t[1]];
+    const Vec3& c = positions[t[2]];
+    const Vec3 n = cross(b - a, c - a);
+    if (!(dot(n, normal) > 0.0)) return -1.0;
+    const double area2 = norm(n);
+    const double longest = std::max({squared_norm(b - a), squared_norm(c - b), squared_norm(a - c)});
+    quality = std::min(quality, area2 / longest);
+  }
+  return quality;
+}
+
+bool fan_fallback(const HalfedgeMesh& mesh, const std::vector<Vec3>& positions, const std::vector<Index>& loop,
+                  const Vec3& normal, std::vector<Triangle>* out) {
+  const std::size_t n = loop.size();
+  double best = -1.0;
+  std::vector<Triangle> fan;
+  for (std::size_t w = 0; w < n; ++w) {
+    bool new_edges = true;
+    for (std::size_t k = 2; k + 1 < n && new_edges; ++k)
+      new_edges = mesh.find_halfedge(loop[w], loop[(w + k) % n]) == HalfedgeMesh::kInvalid;
+    if (!new_edges) continue;
+    fan.clear();
+    for (std::size_t k = 1; k + 1 < n; ++k) fan.push_back({loop[w], loop[(w + k) % n], loop[(w + k + 1) % n]});
+    const double q = fan_quality(positions, fan, normal);
+    if (q > best) {
+      best = q;
+      *out = fan;
+    }
+  }
+  return best > 0.0;
+}
 
 Vec3 star_normal(const EvolvingMesh& e, Index v) {
   Vec3 n;
@@ -121,6 +161,11 @@ bool remove_vertex(EvolvingMesh& e, Index v, const Vec3& normal) {
     ok = splitter.split(loop, feature_positions[0], feature_positions[1]);
   } else {
     ok = splitter.split(loop);  // for a boundary vertex the chain's closing edge is the forced split
+  }
+  if (!ok && !boundary && phi == 0) {
+    // Fallback (ALGORITHM.md §8.4 [R]): the fan from one link vertex w, i.e. the half-edge
+    // collapse of v onto w, where its new edges are new to the mesh and no face turns over.
+    ok = fan_fallback(m, e.positions, loop, splitter.normal, &splitter.triangles);
   }
   if (!ok) return false;
   Index feature_a = kInvalidIndex, feature_b = kInvalidIndex;
