@@ -1,0 +1,185 @@
+// Voronoi cell of a vertex in its flattened 1-ring and its weighted centroid (paper §5, [SAG03];
+// ALGORITHM.md §9). The cell vertices are the circumcentres of the fan triangles, which is the
+// Voronoi cell because the ring is (nearly) Delaunay after the flips.
+#include "relax/voronoi_cell.h"
+
+#include <algorithm>
+
+namespace isoremesh::relaxation {
+
+namespace {
+
+// Barycentric coordinates of p w.r.t. (0, a, b).
+std::array<double, 3> fan_barycentric(Vec2 a, Vec2 b, Vec2 p) {
+  const double area = cross(a, b);
+  const double ba = cross(p, b) / area;
+  const double bb = cross(a, p) / area;
+  return {1.0 - ba - bb, ba, bb};
+}
+
+std::array<double, 3> clamp_barycentric(std::array<double, 3> beta) {
+  double sum = 0.0;
+  for (double& x : beta) {
+    x = std::max(x, 0.0);
+    sum += x;
+  }
+  if (!(sum > 0.0)) return {1.0, 0.0, 0.0};
+  for (double& x : beta) x /= sum;
+  return beta;
+}
+
+// Sutherland–Hodgman against the half-plane left of the directed line a->b.
+void clip_to_left(Vec2 a, Vec2 b, const std::vector<Vec2>& in, std::vector<Vec2>& out) {
+  out.clear();
+  const std::size_t n = in.size();
+  const Vec2 dir = b - a;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec2 p = in[i];
+    const Vec2 q = in[(i + 1) % n];
+    const double dp = cross(dir, p - a);
+    const double dq = cross(dir, q - a);
+    if (dp >= 0.0) out.push_back(p);
+    if ((dp >= 0.0) != (dq >= 0.0)) out.push_back(p + (dp / (dp - dq)) * (q - p));
+  }
+}
+
+double orient(Vec2 a, Vec2 b, Vec2 c) { return cross(b - a, c - a); }
+
+}  // namespace
+
+Vec2 circumcentre_with_origin(Vec2 a, Vec2 b) {
+  const double d = 2.0 * cross(a, b);
+  const double aa = dot(a, a);
+  const double bb = dot(b, b);
+  return {(b.y * aa - a.y * bb) / d, (a.x * bb - b.x * aa) / d};
+}
+
+CellStatus voronoi_cell(const FlatRing& ring, std::span<const std::uint8_t> clip, CellWorkspace& work) {
+  const int n = ring.size();
+  work.polygon.resize(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    const Vec2 a = ring.q[static_cast<std::size_t>(i)];
+    const Vec2 b = ring.q[static_cast<std::size_t>((i + 1) % n)];
+    // A sector of >= π (possible after the angle rescaling at valence 3, or on a saddle) has no
+    // circumcentre on the right side: the cell is undefined.
+    if (!(cross(a, b) > 0.0)) return CellStatus::degenerate;
+    work.polygon[static_cast<std::size_t>(i)] = circumcentre_with_origin(a, b);
+  }
+  if (!clip.empty()) {
+    for (int i = 0; i < n; ++i) {
+      if (clip[static_cast<std::size_t>(i)] == 0) continue;
+      clip_to_left(ring.q[static_cast<std::size_t>(i)], ring.q[static_cast<std::size_t>((i + 1) % n)], work.polygon,
+                   work.scratch);
+      work.polygon.swap(work.scratch);
+    }
+  }
+  return CellStatus::ok;
+}
+
+bool is_simple_polygon(std::span<const Vec2> polygon) {
+  const std::size_t n = polygon.size();
+  if (n < 4) return true;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec2 a = polygon[i];
+    const Vec2 b = polygon[(i + 1) % n];
+    // Edges i and j are adjacent when j = i ± 1; skip j = i + 1 and, for i = 0, j = n − 1.
+    for (std::size_t j = i + 2; j < n; ++j) {
+      if (i == 0 && j == n - 1) continue;
+      const Vec2 c = polygon[j];
+      const Vec2 d = polygon[(j + 1) % n];
+      const double o1 = orient(a, b, c);
+      const double o2 = orient(a, b, d);
+      const double o3 = orient(c, d, a);
+      const double o4 = orient(c, d, b);
+      if (((o1 > 0.0 && o2 < 0.0) || (o1 < 0.0 && o2 > 0.0)) && ((o3 > 0.0 && o4 < 0.0) || (o3 < 0.0 && o4 > 0.0)))
+        return false;
+    }
+  }
+  return true;
+}
+
+double density_in_fan(const FlatRing& ring, double rho_centre, std::span<const double> rho_ring, Vec2 p) {
+  const int n = ring.size();
+  const int i = ring.sector_of(p);
+  const int k = (i + 1) % n;
+  const auto beta = clamp_barycentric(
+      fan_barycentric(ring.q[static_cast<std::size_t>(i)], ring.q[static_cast<std::size_t>(k)], p));
+  return beta[0] * rho_centre + beta[1] * rho_ring[static_cast<std::size_t>(i)] +
+         beta[2] * rho_ring[static_cast<std::size_t>(k)];
+}
+
+CellCentroid fan_weighted_centroid(std::span<const Vec2> polygon, std::span<const double> rho_polygon,
+                                   double rho_centre) {
+  CellCentroid result;
+  const std::size_t m = polygon.size();
+  if (m < 3) {
+    result.status = CellStatus::no_mass;
+    return result;
+  }
+  double mass = 0.0;
+  double mx = 0.0;
+  double my = 0.0;
+  for (std::size_t i = 0; i < m; ++i) {
+    const Vec2 a = polygon[i];
+    const Vec2 b = polygon[(i + 1) % m];
+    const double ra = rho_polygon[i];
+    const double rb = rho_polygon[(i + 1) % m];
+    const double sigma = rho_centre + ra + rb;
+    if (!(sigma > 0.0)) continue;  // zero density: the triangle has no mass
+    // Mass A·σ/3 and centroid Σ_k (σ + ρ_k) P_k / (4σ) of a triangle with linear density; the
+    // origin's term vanishes.
+    const double area = 0.5 * cross(a, b);
+    const double tri_mass = area * sigma / 3.0;
+    const double wa = (sigma + ra) / (4.0 * sigma);
+    const double wb = (sigma + rb) / (4.0 * sigma);
+    mass += tri_mass;
+    mx += tri_mass * (wa * a.x + wb * b.x);
+    my += tri_mass * (wa * a.y + wb * b.y);
+  }
+  result.mass = mass;
+  if (!(mass > 0.0) || !std::isfinite(mass)) {
+    result.status = CellStatus::no_mass;
+    return result;
+  }
+  result.centroid = {mx / mass, my / mass};
+  result.status = std::isfinite(result.centroid.x) && std::isfinite(result.centroid.y) ? CellStatus::ok
+                                                                                       : CellStatus::no_mass;
+  return result;
+}
+
+CellCentroid weighted_cell_centroid(const FlatRing& ring, double rho_centre, std::span<const double> rho_ring,
+                                    std::span<const std::uint8_t> clip, CellWorkspace& work) {
+  CellCentroid result;
+  result.status = voronoi_cell(ring, clip, work);
+  if (result.status != CellStatus::ok) return result;
+  if (!is_simple_polygon(work.polygon)) {
+    result.status = CellStatus::self_intersecting;
+    return result;
+  }
+  work.rho.resize(work.polygon.size());
+  for (std::size_t i = 0; i < work.polygon.size(); ++i)
+    work.rho[i] = density_in_fan(ring, rho_centre, rho_ring, work.polygon[i]);
+  return fan_weighted_centroid(work.polygon, work.rho, rho_centre);
+}
+
+FanLocation locate_in_fan(const FlatRing& ring, Vec2 target, double shrink) {
+  FanLocation loc;
+  const int n = ring.size();
+  loc.sector = ring.sector_of(target);
+  const Vec2 a = ring.q[static_cast<std::size_t>(loc.sector)];
+  const Vec2 b = ring.q[static_cast<std::size_t>((loc.sector + 1) % n)];
+  auto beta = fan_barycentric(a, b, target);
+  loc.target = target;
+  if (beta[0] < 0.0) {
+    // β0 is affine along the ray s·target: 1 at s = 0, β0 at s = 1, so the ray leaves the
+    // fan triangle through the rim edge q_j q_{j+1} at s = 1/(1 − β0).
+    const double s = shrink / (1.0 - beta[0]);
+    loc.target = s * target;
+    beta = fan_barycentric(a, b, loc.target);
+    loc.shortened = true;
+  }
+  loc.beta = clamp_barycentric(beta);
+  return loc;
+}
+
+}  // namespace isoremesh::relaxation
