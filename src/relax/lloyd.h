@@ -1,0 +1,49 @@
+// Relaxation of the evolving mesh (paper §5; ALGORITHM.md §9, §13): Lloyd iterations towards a
+// weighted centroidal Voronoi tessellation with every vertex kept exactly on the reference mesh,
+// Delaunay flips between iterations, Jacobi updates so the result is independent of threads.
+#pragma once
+
+#include <cstddef>
+#include <functional>
+
+#include "mesh/evolving_mesh.h"
+#include "mesh/reference_mesh.h"
+#include "relax/relocator.h"
+
+namespace isoremesh {
+
+struct RelaxOptions {
+  int iterations = 100;  //!< Lloyd iterations (the paper's K = 100)
+  int threads = 0;       //!< worker threads; 0 = all cores. Results do not depend on it.
+  //! The CVT weight is ρ = d^exponent. 2 keeps the areal sample density ∝ d (ALGORITHM.md §9);
+  //! the authors' code used 3 at the cell vertices.
+  double density_exponent = 2.0;
+  bool flip_between_iterations = true;  //!< restore Delaunay before each iteration and after the last
+  RelocationMethod relocation = RelocationMethod::trace;
+  //! Called after each iteration with (iterations done, total); return false to stop early.
+  std::function<bool(int iteration, int total)> progress;
+};
+
+//! Counters are summed over all iterations; mean_step_over_edge is for the last iteration.
+struct RelaxStats {
+  int iterations_done = 0;
+  double seconds_lloyd = 0;
+  double seconds_flips = 0;
+  std::size_t flips = 0;
+  std::size_t moves = 0;               //!< vertex updates that changed the surface point
+  std::size_t skipped = 0;             //!< free vertices left in place: invalid cell, failed or blocked relocation, fold
+  std::size_t blocked_by_barrier = 0;  //!< moves cut short (or prevented) by a feature/boundary of R
+  std::size_t rejected_folds = 0;      //!< moves undone because they would invert a triangle (part of skipped)
+  double mean_step_over_edge = 0;      //!< mean |v*| / mean spoke length over the moved vertices
+};
+
+//! Runs options.iterations Lloyd iterations on mesh. Vertices flagged kVertexFeature or
+//! kVertexCorner, boundary vertices, vertices with an incident feature edge, and isolated or
+//! deleted vertices stay bitwise fixed. Every vertex's surface point stays on R and positions are
+//! recomputed from the surface points (invariant I0). A move is undone if it would turn a
+//! triangle that agreed with R's normals into one that is inverted or degenerate.
+//! \throw InvalidInput if the mesh's per-vertex arrays do not match its vertices or a surface
+//! point lies outside R; InvalidOptions for negative iterations/threads or a non-finite exponent.
+RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const RelaxOptions& options);
+
+}  // namespace isoremesh
