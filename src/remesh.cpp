@@ -50,7 +50,11 @@ RemeshResult remesh(const TriangleMesh& input, const RemeshOptions& options) {
   clock.done("validate");
 
   report_progress(options, "pre-process", 0.0);
-  const ReferenceMesh reference = preprocess(mesh);
+  PreprocessOptions preprocess_options;
+  preprocess_options.features.angle_deg = options.feature_angle_deg;
+  preprocess_options.features.user_edges = options.feature_edges;
+  preprocess_options.features.corner_angle_deg = options.corner_angle_deg;
+  const ReferenceMesh reference = preprocess(mesh, preprocess_options, options.input_name);
   clock.done("pre-process");
 
   report_progress(options, "resample", 0.0);

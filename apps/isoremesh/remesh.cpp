@@ -32,6 +32,8 @@ struct RemeshArgs {
   bool single_precision = false;
   bool ascii = false;
   bool triangulate = false;
+  double features = -1.0;
+  double corner_angle = -1.0;
 };
 
 double seconds_since(std::chrono::steady_clock::time_point start) {
@@ -54,6 +56,8 @@ int run_remesh(const RemeshArgs& args) {
   options.seed = args.seed;
   options.threads = args.threads;
   options.input_name = args.input;
+  options.feature_angle_deg = args.features;
+  options.corner_angle_deg = args.corner_angle;
   if (show_progress) {
     options.progress = [](std::string_view stage, double fraction) {
       fmt::print(stderr, "\r{:<12} {:5.1f}%", stage, 100.0 * fraction);
@@ -127,6 +131,13 @@ Command add_remesh_command(CLI::App& parent) {
                   "Worker threads for relaxation and evaluation (0 = all cores); the output does not depend on it")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
+  app->add_option("--features", args->features,
+                  "Keep sharp features: edges whose face normals differ by at least DEG degrees become creases "
+                  "(boundary edges always are); off by default")
+      ->check(CLI::Range(0.0, 180.0));
+  app->add_option("--corner-angle", args->corner_angle,
+                  "Also make a corner where a feature line or boundary turns by more than DEG degrees; off by default")
+      ->check(CLI::Range(0.0, 180.0));
   app->add_option("--report", args->report, "Write a JSON report (timings, counts, quality) to this file");
   app->add_flag("--hausdorff", args->hausdorff,
                 "Also measure the two-sided Hausdorff distance to the input (Metro-style sampling)");

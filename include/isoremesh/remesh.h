@@ -4,6 +4,7 @@
 //! relaxation toward a centroidal Voronoi tessellation with every vertex on the input surface.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
@@ -25,6 +26,13 @@ struct RemeshOptions {
   std::uint64_t seed = 1;           //!< seed of the sampler; same seed, same output
   int threads = 0;                  //!< worker threads for relaxation; 0 = all cores
   double density_exponent = 2.0;    //!< CVT weight rho = d^exponent (ALGORITHM.md §9; [A] used 3)
+  //! Sharp features: edges whose face normals differ by at least this angle (degrees) are kept
+  //! as creases; < 0 turns detection off. Boundary edges are always features.
+  double feature_angle_deg = -1.0;
+  //! User-tagged feature edges, as pairs of input vertex indices (each must be an edge).
+  std::vector<std::array<Index, 2>> feature_edges;
+  //! A feature vertex whose line turns by more than this (degrees) becomes a corner; < 0: off.
+  double corner_angle_deg = -1.0;
   std::string input_name = "input"; //!< how error messages name the input (e.g. its file name)
   ProgressCallback progress;        //!< optional
 };

@@ -16,8 +16,9 @@ struct LoopSplitter {
   Vec3 normal;
   std::vector<Triangle> triangles;
 
-  // Splits loop (CCW polygon of vertex ids). forced_i/forced_j: the only allowed first split.
-  bool split(const std::vector<Index>& loop, int forced_i = -1, int forced_j = -1) {
+  // Splits a loop (counter-clockwise polygon of vertex ids) recursively at the best valid split
+  // line; a loop without one is fanned from its best vertex instead, if that is valid.
+  bool split(const std::vector<Index>& loop) {
     const int n = static_cast<int>(loop.size());
     if (n < 3) return n == 2;
     if (n == 3) {
@@ -29,7 +30,6 @@ struct LoopSplitter {
     for (int i = 0; i < n; ++i) {
       for (int j = i + 2; j < n; ++j) {
         if (i == 0 && j == n - 1) continue;  // adjacent around the loop
-        if (forced_i >= 0 && !(i == std::min(forced_i, forced_j) && j == std::max(forced_i, forced_j))) continue;
         const double q = split_quality(loop, i, j);
         if (q > best_quality) {
           best_quality = q;
@@ -38,11 +38,53 @@ struct LoopSplitter {
         }
       }
     }
-    if (best_i < 0) return false;
-    std::vector<Index> first(loop.begin() + best_i, loop.begin() + best_j + 1);
-    std::vector<Index> second(loop.begin() + best_j, loop.end());
-    second.insert(second.end(), loop.begin(), loop.begin() + best_i + 1);
-    return split(first) && split(second);
+    if (best_i < 0) return fan(loop);
+    return split_at(loop, best_i, best_j, normal, normal);
+  }
+
+  // Splits at (i, j) and triangulates each side with its own plane normal.
+  bool split_at(const std::vector<Index>& loop, int i, int j, const Vec3& first_normal, const Vec3& second_normal) {
+    std::vector<Index> first(loop.begin() + i, loop.begin() + j + 1);
+    std::vector<Index> second(loop.begin() + j, loop.end());
+    second.insert(second.end(), loop.begin(), loop.begin() + i + 1);
+    const Vec3 saved = normal;
+    normal = first_normal;
+    const bool ok_first = split(first);
+    normal = second_normal;
+    const bool ok_second = ok_first && split(second);
+    normal = saved;
+    return ok_second;
+  }
+
+  // The fan from one loop vertex w (a half-edge collapse onto w), where all its diagonals are new
+  // to the mesh and no triangle turns against the normal; the best-shaped such fan.
+  bool fan(const std::vector<Index>& loop) {
+    const std::size_t n = loop.size();
+    double best = 0.0;
+    std::size_t best_w = n;
+    for (std::size_t w = 0; w < n; ++w) {
+      bool new_edges = true;
+      for (std::size_t k = 2; k + 1 < n && new_edges; ++k)
+        new_edges = mesh.find_halfedge(loop[w], loop[(w + k) % n]) == HalfedgeMesh::kInvalid;
+      if (!new_edges) continue;
+      double quality = 1.0;
+      for (std::size_t k = 1; k + 1 < n && quality > 0.0; ++k) {
+        const Vec3& a = positions[loop[w]];
+        const Vec3& b = positions[loop[(w + k) % n]];
+        const Vec3& c = positions[loop[(w + k + 1) % n]];
+        const Vec3 cr = cross(b - a, c - a);
+        const double longest = std::max({squared_norm(b - a), squared_norm(c - b), squared_norm(a - c)});
+        quality = dot(cr, normal) > 0.0 ? std::min(quality, norm(cr) / longest) : -1.0;
+      }
+      if (quality > best) {
+        best = quality;
+        best_w = w;
+      }
+    }
+    if (best_w == n) return false;
+    for (std::size_t k = 1; k + 1 < n; ++k)
+      triangles.push_back({loop[best_w], loop[(best_w + k) % n], loop[(best_w + k + 1) % n]});
+    return true;
   }
 
   // [A]'s criterion: (min distance of the loop vertices to the split plane)^2 / |split|^2, or
@@ -74,44 +116,6 @@ struct LoopSplitter {
     return min_distance * min_distance / length2;
   }
 };
-
-// Minimum over the triangles of the sine of their smallest angle, or -1 if a triangle turns
-// against the normal or is degenerate.
-double fan_quality(const std::vector<Vec3>& positions, const std::vector<Triangle>& triangles, const Vec3& normal) {
-  double quality = 1.0;
-  for (const Triangle& t : triangles) {
-    const Vec3& a = positions[t[0]];
-    const Vec3& b = positions[t[1]];
-    const Vec3& c = positions[t[2]];
-    const Vec3 n = cross(b - a, c - a);
-    if (!(dot(n, normal) > 0.0)) return -1.0;
-    const double area2 = norm(n);
-    const double longest = std::max({squared_norm(b - a), squared_norm(c - b), squared_norm(a - c)});
-    quality = std::min(quality, area2 / longest);
-  }
-  return quality;
-}
-
-bool fan_fallback(const HalfedgeMesh& mesh, const std::vector<Vec3>& positions, const std::vector<Index>& loop,
-                  const Vec3& normal, std::vector<Triangle>* out) {
-  const std::size_t n = loop.size();
-  double best = -1.0;
-  std::vector<Triangle> fan;
-  for (std::size_t w = 0; w < n; ++w) {
-    bool new_edges = true;
-    for (std::size_t k = 2; k + 1 < n && new_edges; ++k)
-      new_edges = mesh.find_halfedge(loop[w], loop[(w + k) % n]) == HalfedgeMesh::kInvalid;
-    if (!new_edges) continue;
-    fan.clear();
-    for (std::size_t k = 1; k + 1 < n; ++k) fan.push_back({loop[w], loop[(w + k) % n], loop[(w + k + 1) % n]});
-    const double q = fan_quality(positions, fan, normal);
-    if (q > best) {
-      best = q;
-      *out = fan;
-    }
-  }
-  return best > 0.0;
-}
 
 Vec3 star_normal(const EvolvingMesh& e, Index v) {
   Vec3 n;
@@ -153,19 +157,36 @@ bool remove_vertex(EvolvingMesh& e, Index v, const Vec3& normal) {
   if (boundary && !feature_positions.empty()) return false;  // a crease ends on the boundary: corner
   if (!boundary && phi != 0 && phi != 2) return false;       // a corner of the skeleton
 
+  if (!boundary && phi == 2) {
+    // The two feature neighbours may already be joined by an edge of a sliver (v, a, b) along
+    // the crease; flip that edge away so that the forced split (a, b) becomes possible
+    // (ALGORITHM.md §8.4 fallbacks).
+    const Index a = loop[static_cast<std::size_t>(feature_positions[0])];
+    const Index b = loop[static_cast<std::size_t>(feature_positions[1])];
+    const Index ab = m.find_halfedge(a, b);
+    if (ab != HalfedgeMesh::kInvalid) {
+      if (m.is_feature_edge(ab) || !m.is_flip_ok(ab)) return false;
+      m.flip(ab);
+      return remove_vertex(e, v, normal);
+    }
+  }
   LoopSplitter splitter{m, e.positions, squared_norm(normal) > 0.0 ? normal : star_normal(e, v), {}};
   if (squared_norm(splitter.normal) == 0.0) return false;
   splitter.triangles.reserve(loop.size());
   bool ok;
   if (!boundary && phi == 2) {
-    ok = splitter.split(loop, feature_positions[0], feature_positions[1]);
+    // The forced split along the crease; each side gets the normal of v's faces on that side.
+    const int i = feature_positions[0], j = feature_positions[1];
+    Vec3 first_normal, second_normal;
+    for (int k = 0; k < static_cast<int>(loop.size()); ++k) {
+      const Vec3& p = e.positions[v];
+      const Vec3 n = cross(e.positions[loop[static_cast<std::size_t>(k)]] - p,
+                           e.positions[loop[(static_cast<std::size_t>(k) + 1) % loop.size()]] - p);
+      (k >= i && k < j ? first_normal : second_normal) += n;
+    }
+    ok = splitter.split_at(loop, i, j, normalized(first_normal), normalized(second_normal));
   } else {
     ok = splitter.split(loop);  // for a boundary vertex the chain's closing edge is the forced split
-  }
-  if (!ok && !boundary && phi == 0) {
-    // Fallback (ALGORITHM.md §8.4 [R]): the fan from one link vertex w, i.e. the half-edge
-    // collapse of v onto w, where its new edges are new to the mesh and no face turns over.
-    ok = fan_fallback(m, e.positions, loop, splitter.normal, &splitter.triangles);
   }
   if (!ok) return false;
   Index feature_a = kInvalidIndex, feature_b = kInvalidIndex;

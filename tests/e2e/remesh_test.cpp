@@ -1,0 +1,95 @@
+// End-to-end runs of the whole pipeline on procedural meshes with known topology, checking the
+// guarantees (exact count, same topology, valid and oriented output, every vertex on the input)
+// and quality thresholds.
+#include "isoremesh/remesh.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "isoremesh/errors.h"
+#include "isoremesh/metrics.h"
+#include "isoremesh/shapes.h"
+
+namespace isoremesh {
+namespace {
+
+struct Expect {
+  double min_avg_angle = 50.0;
+  double min_angle = 25.0;
+};
+
+RemeshResult check_run(const TriangleMesh& input, std::size_t n, const Expect& expect, RemeshOptions options = {}) {
+  options.target_vertices = n;
+  RemeshResult result = remesh(input, options);
+  EXPECT_EQ(result.mesh.num_vertices(), n);
+  const Topology in = compute_topology(input);
+  const Topology out = compute_topology(result.mesh);
+  EXPECT_TRUE(same_topology(in, out)) << "genus " << in.genus << " -> " << out.genus << ", components "
+                                      << in.components << " -> " << out.components << ", boundary loops "
+                                      << in.boundary_loops << " -> " << out.boundary_loops;
+  EXPECT_TRUE(out.oriented);
+  EXPECT_TRUE(out.edge_manifold);
+  EXPECT_TRUE(out.vertex_manifold);
+  EXPECT_EQ(out.degenerate_faces, 0u);
+  EXPECT_EQ(out.duplicate_faces, 0u);
+  // Every output vertex is its surface point evaluated on the input, bit for bit.
+  EXPECT_EQ(result.surface_points.size(), n);
+  for (std::size_t v = 0; v < n; ++v) EXPECT_EQ(result.mesh.positions[v], evaluate(input, result.surface_points[v]));
+  const AngleStats angles = compute_angle_stats(result.mesh);
+  EXPECT_GE(angles.avg_min_angle_deg, expect.min_avg_angle);
+  EXPECT_GE(angles.min_angle_deg, expect.min_angle);
+  return result;
+}
+
+TEST(Remesh, Icosphere) { check_run(shapes::icosphere(4), 1500, {52.0, 30.0}); }
+TEST(Remesh, IcosphereUpsampled) { check_run(shapes::icosphere(2), 1200, {52.0, 30.0}); }
+TEST(Remesh, Torus) { check_run(shapes::uv_torus(1.0, 0.35, 80, 40), 1500, {52.0, 30.0}); }
+TEST(Remesh, Genus3) { check_run(shapes::genus_surface(3, 40), 2000, {51.0, 25.0}); }
+TEST(Remesh, TwoComponents) { check_run(shapes::two_components(), 1500, {51.0, 25.0}); }
+TEST(Remesh, OpenCylinder) { check_run(shapes::open_cylinder(1.0, 2.0, 48, 16), 800, {50.0, 25.0}); }
+TEST(Remesh, SkinnyPlaneKeepsItsSquareCorners) {
+  RemeshOptions options;
+  options.corner_angle_deg = 45.0;  // the square's corners are turns of the boundary
+  const TriangleMesh input = shapes::skinny_plane(64);
+  const RemeshResult r = check_run(input, 800, {50.0, 25.0}, options);
+  for (const Vec3& corner : {Vec3{0, 0, 0}, Vec3{1, 0, 0}, Vec3{1, 1, 0}, Vec3{0, 1, 0}}) {
+    bool found = false;
+    for (const Vec3& p : r.mesh.positions) found = found || p == corner;
+    EXPECT_TRUE(found) << corner.x << " " << corner.y;
+  }
+}
+TEST(Remesh, CubeWithFeatures) {
+  RemeshOptions options;
+  options.feature_angle_deg = 40.0;
+  const RemeshResult r = check_run(shapes::cube(10), 1500, {50.0, 25.0}, options);
+  // Every cube corner is an output vertex, exactly.
+  std::size_t corners = 0;
+  for (const Vec3& p : r.mesh.positions)
+    if (std::abs(p.x) == 1.0 && std::abs(p.y) == 1.0 && std::abs(p.z) == 1.0) ++corners;
+  EXPECT_EQ(corners, 8u);
+}
+
+TEST(Remesh, DeterministicAcrossThreadCounts) {
+  const TriangleMesh input = shapes::uv_torus(1.0, 0.35, 60, 30);
+  RemeshOptions options;
+  options.target_vertices = 800;
+  options.iterations = 20;
+  options.seed = 5;
+  options.threads = 1;
+  const RemeshResult one = remesh(input, options);
+  options.threads = 2;
+  const RemeshResult two = remesh(input, options);
+  EXPECT_EQ(one.mesh.positions, two.mesh.positions);
+  EXPECT_EQ(one.mesh.faces, two.mesh.faces);
+}
+
+TEST(Remesh, RejectsBadOptions) {
+  RemeshOptions options;
+  EXPECT_THROW(remesh(shapes::icosphere(1), options), InvalidOptions);  // no target
+  options.target_vertices = 3;
+  EXPECT_THROW(remesh(shapes::icosphere(1), options), InvalidOptions);  // below a sphere's minimum
+}
+
+}  // namespace
+}  // namespace isoremesh
