@@ -73,25 +73,25 @@ TriangleMesh genus_surface(int genus, int resolution) {
                   fmt::format("genus must be in [0, 16], got {}", genus));
   detail::require(resolution >= 8 && resolution <= 1000, "genus_surface",
                   fmt::format("resolution must be in [8, 1000], got {}", resolution));
-  constexpr double major = 1.0;
-  constexpr double minor = 0.35;
-  constexpr double blend = 0.2;
-  const double h = 2.0 * (major + minor) / resolution;
-  const double pad = 2.0 * h + blend;
+  constexpr double kMajor = 1.0;
+  constexpr double kMinor = 0.35;
+  constexpr double kBlend = 0.2;
+  const double h = 2.0 * (kMajor + kMinor) / resolution;
+  const double pad = 2.0 * h + kBlend;
   if (genus == 0) {
-    const Vec3 corner{major + minor + pad, major + minor + pad, major + minor + pad};
-    return marching_tetrahedra([&](const Vec3& p) { return norm(p) - (major + minor); }, -corner, corner,
+    const Vec3 corner{kMajor + kMinor + pad, kMajor + kMinor + pad, kMajor + kMinor + pad};
+    return marching_tetrahedra([&](const Vec3& p) { return norm(p) - (kMajor + kMinor); }, -corner, corner,
                                static_cast<int>(std::lround(2.0 * corner.x / h)));
   }
   // Ring i is centred at x = (2i - genus + 1)·R, so consecutive core circles touch in one point
   // and the solid is a handlebody of the given genus (a chain of circles has that many cycles).
   const auto f = [&](const Vec3& p) {
-    double value = torus_distance(p, (1.0 - genus) * major, major, minor);
+    double value = torus_distance(p, (1.0 - genus) * kMajor, kMajor, kMinor);
     for (int i = 1; i < genus; ++i)
-      value = smooth_min(value, torus_distance(p, (2.0 * i - genus + 1.0) * major, major, minor), blend);
+      value = smooth_min(value, torus_distance(p, (2.0 * i - genus + 1.0) * kMajor, kMajor, kMinor), kBlend);
     return value;
   };
-  const Vec3 corner{genus * major + minor + pad, major + minor + pad, minor + pad};
+  const Vec3 corner{genus * kMajor + kMinor + pad, kMajor + kMinor + pad, kMinor + pad};
   return marching_tetrahedra(f, -corner, corner, static_cast<int>(std::lround(2.0 * corner.x / h)));
 }
 
