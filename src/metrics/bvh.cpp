@@ -112,35 +112,27 @@ Vec3 closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, cons
 }
 
 struct TriangleBvh::Impl {
-  // 32 bytes: two nodes per cache line. The box is stored in single precision rounded outwards,
-  // so it still contains its triangles and the box distance stays a lower bound.
   struct Node {
-    std::array<float, 3> lo{};
-    std::array<float, 3> hi{};
+    std::array<double, 3> lo{};
+    std::array<double, 3> hi{};
     std::uint32_t first = 0;  // leaf: first triangle; inner: right child (left child is this + 1)
     std::uint32_t count = 0;  // leaf: number of triangles; inner: 0
 
     void set_box(const Box& b) {
-      for (int k = 0; k < 3; ++k) {
-        lo[k] = static_cast<float>(b.lo[k]);
-        if (static_cast<double>(lo[k]) > b.lo[k]) lo[k] = std::nextafter(lo[k], -std::numeric_limits<float>::infinity());
-        hi[k] = static_cast<float>(b.hi[k]);
-        if (static_cast<double>(hi[k]) < b.hi[k]) hi[k] = std::nextafter(hi[k], std::numeric_limits<float>::infinity());
-      }
+      lo = {b.lo.x, b.lo.y, b.lo.z};
+      hi = {b.hi.x, b.hi.y, b.hi.z};
     }
     [[nodiscard]] double squared_distance(const Vec3& p) const {
-      double d2 = 0.0;
-      for (int k = 0; k < 3; ++k) {
-        const double below = static_cast<double>(lo[k]) - p[k];
-        const double above = p[k] - static_cast<double>(hi[k]);
-        const double d = below > 0.0 ? below : (above > 0.0 ? above : 0.0);
-        d2 += d * d;
-      }
-      return d2;
+      // lo <= hi, so at most one of the two differences per axis is positive.
+      const double dx = std::max(std::max(lo[0] - p.x, p.x - hi[0]), 0.0);
+      const double dy = std::max(std::max(lo[1] - p.y, p.y - hi[1]), 0.0);
+      const double dz = std::max(std::max(lo[2] - p.z, p.z - hi[2]), 0.0);
+      return dx * dx + dy * dy + dz * dz;
     }
   };
   struct Tri {
     Vec3 a, ab, ac;
+    Vec3 unit_normal;  // zero for a degenerate triangle
     Index face;
     bool degenerate;
   };
@@ -193,6 +185,10 @@ struct TriangleBvh::Impl {
 
   void test_leaf(const Node& leaf, const Vec3& p, double& best_d2, std::uint32_t& best_slot, Vec3& best_point) const {
     for (std::uint32_t i = leaf.first; i < leaf.first + leaf.count; ++i) {
+      // The distance to the supporting plane bounds the distance to the triangle from below and
+      // rejects most candidates of a leaf for points near the surface.
+      const double h = dot(p - tris[i].a, tris[i].unit_normal);
+      if (h * h >= best_d2) continue;
       const Vec3 q = closest_on(tris[i], p);
       const double d2 = squared_norm(p - q);
       if (d2 < best_d2) {
@@ -244,7 +240,7 @@ struct TriangleBvh::Impl {
     while (node != 0) {
       const std::uint32_t up = parent[node];
       const std::uint32_t sibling = node == up + 1 ? nodes[up].first : up + 1;
-      search(sibling, p, best_d2, best_slot, best_point);
+      if (nodes[sibling].squared_distance(p) < best_d2) search(sibling, p, best_d2, best_slot, best_point);
       node = up;
     }
   }
@@ -299,7 +295,8 @@ TriangleBvh::TriangleBvh(const TriangleMesh& mesh) : impl_(std::make_unique<Impl
     const Vec3& a = mesh.positions[t[0]];
     const Vec3 ab = mesh.positions[t[1]] - a;
     const Vec3 ac = mesh.positions[t[2]] - a;
-    impl_->tris.push_back({a, ab, ac, f, is_degenerate(ab, ac)});
+    const bool degenerate = is_degenerate(ab, ac);
+    impl_->tris.push_back({a, ab, ac, degenerate ? Vec3{} : normalized(cross(ab, ac)), f, degenerate});
     impl_->slot_of_face[f] = i;
   }
 }

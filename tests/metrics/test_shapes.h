@@ -2,6 +2,7 @@
 // tests do not depend on the shapes library).
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <numbers>
