@@ -452,7 +452,7 @@ void LocalDelaunay::triangulate(const ReferenceMesh& R, Index face, std::uint32_
       const double eps = levels[level];
       const long tries = level + 1 == num_levels ? options.max_final_tries : options.tries_per_level;
       for (long attempt = 0; attempt < tries; ++attempt) {
-        const Barycentric b = sampler ? sampler(rng) : uniform_barycentric(rng);
+        const Barycentric b = sampler ? sampler(face, rng) : uniform_barycentric(rng);
         std::size_t cell = 0;
         if (use_grid) {
           cell = hint_cell({b[1] + b[2] * corner2_[0], b[2] * corner2_[1]});

@@ -41,9 +41,9 @@ struct EdgePoints {
   bool from_end = false;
 };
 
-//! Draws barycentric coordinates of one candidate sample (for non-uniform density, §6.3).
-//! An empty function means uniform_barycentric.
-using BarycentricSampler = std::function<Barycentric(Rng&)>;
+//! Draws barycentric coordinates of one candidate sample in the given reference face (for
+//! non-uniform density, §6.3). An empty function means uniform_barycentric.
+using BarycentricSampler = std::function<Barycentric(Index face, Rng& rng)>;
 
 //! ε-check schedule (§6.4): `tries_per_level` candidates at ε = eps, then at each smaller value
 //! of 0.03, 0.01, 0.001, and finally at ε = 0 (strictly inside the containing sub-triangle,

@@ -75,6 +75,12 @@ MutualTessellation build_mutual_tessellation(const ReferenceMesh& R, const Compo
     }
   }
 
+  const BarycentricSampler density_sampler = [&R](Index f, Rng& r) {
+    const Triangle& t = R.faces[f];
+    const std::array<double, 3> d{R.density[t[0]], R.density[t[1]], R.density[t[2]]};
+    return d[0] == d[1] && d[1] == d[2] ? uniform_barycentric(r) : linear_density_barycentric(r, d);
+  };
+  const BarycentricSampler& sampler = options.sampler ? options.sampler : density_sampler;
   Rng rng(options.seed);
   LocalDelaunay workspace;
   std::vector<Index> global;  // local point id -> global vertex id, reused
@@ -100,7 +106,7 @@ MutualTessellation build_mutual_tessellation(const ReferenceMesh& R, const Compo
       result.triangle_face.push_back(f);
       continue;
     }
-    workspace.triangulate(R, f, n, rng, edges, options.sampler, options.local);
+    workspace.triangulate(R, f, n, rng, edges, sampler, options.local);
 
     const auto& points = workspace.points();
     global.resize(points.size());

@@ -44,7 +44,9 @@ struct MutualTessellation {
 struct MutualTessellationOptions {
   std::uint64_t seed = 1;
   LocalDelaunayOptions local;  //!< ε-check schedule and in-circle tolerance
-  BarycentricSampler sampler;  //!< empty: uniform (§6.2); set for non-uniform density (§6.3)
+  //! Empty: per face, uniform_barycentric where the three corner densities are equal (§6.2),
+  //! else linear_density_barycentric (§6.3), as the paper distinguishes the two cases.
+  BarycentricSampler sampler;
 };
 
 //! Counts samples per face (triangle_sample_counts of `budget`), inserts edge samples and draws the

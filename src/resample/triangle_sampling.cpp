@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "isoremesh/errors.h"
 
@@ -85,6 +86,20 @@ std::array<double, 3> uniform_barycentric(Rng& rng) {
   const double x1 = std::min(u1, u2);
   const double x2 = std::max(u1, u2);
   return {x1, x2 - x1, 1.0 - x2};
+}
+
+std::array<double, 3> linear_density_barycentric(Rng& rng, const std::array<double, 3>& d) {
+  const double pick = rng.uniform() * (d[0] + d[1] + d[2]);
+  const std::size_t k = pick < d[0] ? 0 : (pick < d[0] + d[1] ? 1 : 2);
+  double u[3] = {rng.uniform(), rng.uniform(), rng.uniform()};
+  if (u[0] > u[1]) std::swap(u[0], u[1]);
+  if (u[1] > u[2]) std::swap(u[1], u[2]);
+  if (u[0] > u[1]) std::swap(u[0], u[1]);
+  std::array<double, 3> b{};
+  b[k] = u[1];
+  b[(k + 1) % 3] = u[2] - u[1];
+  b[(k + 2) % 3] = 1.0 - u[2];
+  return b;
 }
 
 }  // namespace isoremesh

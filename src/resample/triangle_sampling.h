@@ -29,4 +29,11 @@ std::vector<std::uint32_t> triangle_sample_counts(const ReferenceMesh& R, const 
 //! multiples of 2^-53, the three terms and their sum (== 1) are exact.
 std::array<double, 3> uniform_barycentric(Rng& rng);
 
+//! Random barycentric coordinates with density proportional to the linear interpolation of the
+//! corner densities d (all > 0), paper §4.2 "non-uniform triangle sampling", by composition
+//! (ALGORITHM.md §6.3 [R]): d(b) = Σ d_k b_k is a mixture of the densities ∝ b_k with weights
+//! d_k/Σd, and ∝ b_k is Dirichlet(2,1,1): with three sorted uniforms u1 <= u2 <= u3,
+//! b_k = u2, b_{k+1} = u3 − u2, b_{k+2} = 1 − u3. Exact sum 1, no root finding. Draws 4 uniforms.
+std::array<double, 3> linear_density_barycentric(Rng& rng, const std::array<double, 3>& d);
+
 }  // namespace isoremesh

@@ -309,7 +309,7 @@ TEST(LocalDelaunay, DeterministicAndSamplerIsUsed) {
   EXPECT_EQ(a.triangles, b.triangles);
 
   // A sampler confined to the region near corner 0 (b0 >= 0.5): all samples land there.
-  const BarycentricSampler near_corner = [](Rng& rng) {
+  const BarycentricSampler near_corner = [](Index, Rng& rng) {
     const double u = 0.5 * rng.uniform(), v = 0.5 * rng.uniform();
     const double x = std::min(u, v), y = std::max(u, v);
     return Barycentric{1.0 - y, x, y - x};

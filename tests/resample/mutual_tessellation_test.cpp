@@ -128,6 +128,29 @@ TEST(MutualTessellation, CountsMatchTheSampleCounts) {
   EXPECT_EQ(per_component, budget.surface_samples);
 }
 
+TEST(MutualTessellation, DensityConcentratesSamples) {
+  // Density 1 on the left of the unit square rising to 10 on the right: more samples on the
+  // right, both between faces (counts) and inside faces (linear-density sampling).
+  ReferenceMesh R = ReferenceMesh::build(test::grid(4));
+  for (Index v = 0; v < R.num_vertices(); ++v) R.density[v] = 1.0 + 9.0 * R.positions[v].x;
+  const MutualTessellation mt = build_mutual_tessellation(R, 4000, 5);
+  check_soup(R, mt, 4000);
+  // Expected fraction right of x = 0.5: ∫_{0.5}^{1} (1 + 9x) dx / ∫_0^1 (1 + 9x) dx = 3.875 / 5.5.
+  std::size_t right = 0;
+  for (const SurfacePoint& p : mt.new_points) right += R.point(p).x > 0.5 ? 1 : 0;
+  EXPECT_NEAR(double(right) / 4000.0, 3.875 / 5.5, 0.02);
+  // Inside faces too: on the square split into two triangles, counts alone (uniform inside each
+  // face) would give a mean x of (7·2/3 + 4·1/3)/11 ≈ 0.545; the linear density gives
+  // ∫x(1 + 9x) / ∫(1 + 9x) = 3.5/5.5 ≈ 0.636.
+  ReferenceMesh square = ReferenceMesh::build(test::grid(1));
+  for (Index v = 0; v < square.num_vertices(); ++v) square.density[v] = 1.0 + 9.0 * square.positions[v].x;
+  const MutualTessellation two = build_mutual_tessellation(square, 4000, 6);
+  check_soup(square, two, 4000);
+  double sum_x = 0.0;
+  for (const SurfacePoint& p : two.new_points) sum_x += square.point(p).x;
+  EXPECT_NEAR(sum_x / 4000.0, 3.5 / 5.5, 0.02);
+}
+
 // Edge samples on every third edge of a grid, interior and boundary: shared ids across faces.
 TEST(MutualTessellation, EdgeSamplesAreSharedBetweenFaces) {
   const ReferenceMesh R = ReferenceMesh::build(test::grid(5, true));

@@ -153,5 +153,49 @@ TEST(UniformBarycentric, ChiSquareOnA4x4SubTriangleGrid) {
   EXPECT_LT(chi2, 37.7);  // 15 degrees of freedom, p = 0.001
 }
 
+TEST(LinearDensityBarycentric, MeanAndChiSquareAgainstMass) {
+  const std::array<double, 3> d{1.0, 4.0, 0.5};
+  const double sum_d = d[0] + d[1] + d[2];
+  Rng rng(31);
+  constexpr int N = 400'000;
+  double mean[3] = {0, 0, 0};
+  std::vector<int> histogram(32, 0);
+  for (int n = 0; n < N; ++n) {
+    const auto b = linear_density_barycentric(rng, d);
+    ASSERT_EQ(b[0] + b[1] + b[2], 1.0);
+    for (int k = 0; k < 3; ++k) {
+      ASSERT_GE(b[static_cast<std::size_t>(k)], 0.0);
+      mean[k] += b[static_cast<std::size_t>(k)];
+    }
+    const int i = std::min(3, static_cast<int>(4.0 * b[0]));
+    const int j = std::min(3, static_cast<int>(4.0 * b[1]));
+    const int k = std::min(3, static_cast<int>(4.0 * b[2]));
+    ++histogram[static_cast<std::size_t>(16 * ((i + j + k == 3) ? 1 : 0) + 4 * i + j)];
+  }
+  // E[b_i] = (d_i + Σd) / (4Σd) (ALGORITHM.md §6.3); sd of b_i < 1/4.
+  for (std::size_t k = 0; k < 3; ++k)
+    EXPECT_NEAR(mean[k] / N, (d[k] + sum_d) / (4.0 * sum_d), 5.0 * 0.25 / std::sqrt(double(N)));
+  // Expected share of a sub-triangle: its area (1/16) times the density at its centroid over
+  // the mean density (exact for a linear density).
+  double chi2 = 0.0;
+  for (int upright = 0; upright < 2; ++upright)
+    for (int i = 0; i < 4; ++i)
+      for (int j = 0; j < 4; ++j) {
+        const int k = (upright ? 3 : 2) - i - j;
+        if (k < 0) continue;
+        const double shift = upright ? 1.0 / 3.0 : 2.0 / 3.0;
+        const double density = (d[0] * (i + shift) + d[1] * (j + shift) + d[2] * (k + shift)) / 4.0;
+        const double expected = N / 16.0 * density / (sum_d / 3.0);
+        const double h = histogram[static_cast<std::size_t>(16 * upright + 4 * i + j)];
+        chi2 += (h - expected) * (h - expected) / expected;
+      }
+  EXPECT_LT(chi2, 37.7);  // 15 degrees of freedom, p = 0.001
+
+  // Equal densities reduce to the uniform distribution's mean.
+  double m0 = 0.0;
+  for (int n = 0; n < 100'000; ++n) m0 += linear_density_barycentric(rng, {2.0, 2.0, 2.0})[0];
+  EXPECT_NEAR(m0 / 100'000, 1.0 / 3.0, 5.0 / std::sqrt(18.0 * 100'000));
+}
+
 }  // namespace
 }  // namespace isoremesh
