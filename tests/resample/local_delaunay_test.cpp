@@ -18,9 +18,10 @@ namespace {
 using Tri3 = std::array<std::uint32_t, 3>;
 __extension__ using int128 = __int128;
 
+// An orthonormal frame of the face's plane for positions relative to corner 0.
 struct Frame {
-  Vec3 origin, u, w;
-  std::array<double, 2> operator()(const Vec3& p) const { return {dot(p - origin, u), dot(p - origin, w)}; }
+  Vec3 u, w;
+  std::array<double, 2> operator()(const Vec3& p) const { return {dot(p, u), dot(p, w)}; }
 };
 
 Frame frame_of(const ReferenceMesh& R, Index f) {
@@ -28,7 +29,7 @@ Frame frame_of(const ReferenceMesh& R, Index f) {
   const Vec3 e2 = R.corner(f, 2) - R.corner(f, 0);
   const Vec3 n = normalized(cross(e1, e2));
   const Vec3 u = normalized(e1);
-  return {R.corner(f, 0), u, cross(n, u)};
+  return {u, cross(n, u)};
 }
 
 // Relative in-circle value of d against counter-clockwise (a, b, c): > 0 means inside.
@@ -61,7 +62,11 @@ void check_triangulation(const ReferenceMesh& R, Index face, const std::vector<B
     ASSERT_NEAR(b[0] + b[1] + b[2], 1.0, 1e-15);
   }
   std::vector<Vec3> p3(bary.size());
-  for (std::size_t i = 0; i < bary.size(); ++i) p3[i] = R.point(SurfacePoint{face, bary[i]});
+  // Positions relative to corner 0, so that a small triangle far from the origin keeps its
+  // precision (absolute positions would round to the ulp of the offset).
+  const Vec3 e1 = R.corner(face, 1) - R.corner(face, 0);
+  const Vec3 e2 = R.corner(face, 2) - R.corner(face, 0);
+  for (std::size_t i = 0; i < bary.size(); ++i) p3[i] = bary[i][1] * e1 + bary[i][2] * e2;
 
   // Orientation (exact, barycentric) and 3D, and the area sum.
   double area = 0.0;
@@ -72,7 +77,18 @@ void check_triangulation(const ReferenceMesh& R, Index face, const std::vector<B
     EXPECT_GT(dot(n, normal), 0.0);
     area += 0.5 * norm(n);
   }
-  EXPECT_NEAR(area, R.face_areas[face], 1e-12 * R.face_areas[face]);
+  // 1e-12 relative on well-shaped faces; on needles the cross products themselves carry an
+  // absolute error of order ε·|e1|·|e2| each.
+  const double cross_error = 1e-15 * double(tris.size()) * norm(e1) * norm(e2);
+  EXPECT_NEAR(area, R.face_areas[face], 1e-12 * R.face_areas[face] + cross_error);
+  // In barycentric terms the sub-triangle areas are determinants and must sum to 1.
+  double bary_area = 0.0;
+  for (const Tri3& t : tris) {
+    const Barycentric &a = bary[t[0]], &b = bary[t[1]], &c = bary[t[2]];
+    bary_area += a[0] * (b[1] * c[2] - b[2] * c[1]) + a[1] * (b[2] * c[0] - b[0] * c[2]) +
+                 a[2] * (b[0] * c[1] - b[1] * c[0]);
+  }
+  EXPECT_NEAR(bary_area, 1.0, 1e-13);
 
   // Every directed edge once; interior edges twice (opposite), boundary = the face's edges.
   std::map<std::pair<std::uint32_t, std::uint32_t>, int> directed;
@@ -334,6 +350,65 @@ TEST(LocalDelaunay, WorkspaceReuseGivesTheSameResultAsAFreshOne) {
     for (std::size_t i = 0; i < fresh.triangles.size(); ++i)
       ASSERT_EQ(reused.triangle(i), fresh.triangles[i]);
     check(R, f, fresh, {0, 0, 0}, 30 + f);
+  }
+}
+
+TEST(LocalDelaunay, AdversarialShapesAndScales) {
+  struct Case {
+    const char* name;
+    Vec3 a, b, c;
+    std::uint32_t count;
+  };
+  const std::vector<Case> cases = {
+      {"obtuse needle (apex far beyond x1)", {0, 0, 0}, {1, 0, 0}, {1000, 0.001, 0}, 3000},
+      {"cap needle (apex near edge midpoint)", {0, 0, 0}, {1, 0, 0}, {0.5, 1e-7, 0}, 2000},
+      {"tiny and far from the origin",
+       {1e8, 1e8, 1e8},
+       {1e8 + 1e-4, 1e8, 1e8},
+       {1e8, 1e8 + 1e-4, 1e8 + 3e-5},
+       800},
+      {"huge", {-1e9, 0, 0}, {1e9, 0, 0}, {0, 3e9, 1e9}, 800},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    const ReferenceMesh R = ReferenceMesh::build(test::single_triangle(c.a, c.b, c.c));
+    Rng rng(11);
+    const std::array<std::vector<double>, 3> edges{std::vector<double>{0.1, 0.5, 0.9},
+                                                   std::vector<double>{0.5}, std::vector<double>{0.25, 0.75}};
+    const LocalTriangulation lt = triangulate_samples(R, 0, c.count, rng, edges);
+    check(R, 0, lt, {3, 1, 2}, c.count);
+  }
+}
+
+TEST(LocalDelaunay, RandomTrianglesFuzz) {
+  Rng shape(2024);
+  LocalDelaunay ws;
+  for (int n = 0; n < 300; ++n) {
+    auto coordinate = [&shape]() { return 2.0 * shape.uniform() - 1.0; };
+    const Vec3 a{coordinate(), coordinate(), coordinate()};
+    const Vec3 b{coordinate(), coordinate(), coordinate()};
+    // Every fourth triangle is squashed towards the line a-b.
+    const double squash = n % 4 == 0 ? 1e-6 : 1.0;
+    const Vec3 mid = 0.5 * (a + b);
+    const Vec3 c = mid + squash * (Vec3{coordinate(), coordinate(), coordinate()} - mid);
+    const ReferenceMesh R = ReferenceMesh::build(test::single_triangle(a, b, c));
+    if (!(R.face_areas[0] > 0.0)) continue;
+    std::array<std::vector<double>, 3> params;
+    std::array<std::size_t, 3> per_edge{};
+    for (std::size_t k = 0; k < 3; ++k) {
+      const auto m = static_cast<std::size_t>(shape.below(4));
+      for (std::size_t q = 0; q < m; ++q)
+        params[k].push_back((double(q) + 0.2 + 0.6 * shape.uniform()) / double(m));
+      per_edge[k] = m;
+    }
+    const auto count = static_cast<std::uint32_t>(shape.below(60));
+    Rng rng(static_cast<std::uint64_t>(n));
+    ws.triangulate(R, 0, count, rng, {EdgePoints{params[0]}, EdgePoints{params[1]}, EdgePoints{params[2]}});
+    std::vector<Tri3> tris;
+    for (std::size_t i = 0; i < ws.num_triangles(); ++i) tris.push_back(ws.triangle(i));
+    SCOPED_TRACE(n);
+    check_triangulation(R, 0, ws.points(), tris, ws.num_edge_points(), per_edge, count);
+    if (HasFatalFailure() || HasNonfatalFailure()) return;
   }
 }
 
