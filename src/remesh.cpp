@@ -5,6 +5,7 @@
 
 #include <fmt/core.h>
 
+#include <algorithm>
 #include <chrono>
 
 #include "isoremesh/errors.h"
@@ -62,6 +63,9 @@ RemeshResult remesh(const TriangleMesh& input, const RemeshOptions& options) {
   resample_options.target_vertices = options.target_vertices;
   resample_options.seed = options.seed;
   EvolvingMesh evolving = resample(reference, resample_options, &result.resample);
+  result.resample.backbones = reference.skeleton.backbones.size();
+  result.resample.open_backbones = reference.skeleton.open_backbones;
+  result.resample.corners = reference.skeleton.corners.size();
   evolving.permute_vertices(locality_vertex_order(evolving.mesh.triangles(), evolving.mesh.vertices_size()));
   clock.done("resample");
 
@@ -89,6 +93,14 @@ RemeshResult remesh(const TriangleMesh& input, const RemeshOptions& options) {
     result.surface_points[v] = evolving.refs[v];
     result.surface_points[v].face = reference.input_face[evolving.refs[v].face];
   }
+  for (Index h = 0; h < evolving.mesh.halfedges_size(); h += 2) {
+    if (evolving.mesh.is_deleted_halfedge(h) || !evolving.mesh.is_feature_edge(h)) continue;
+    const Index a = evolving.mesh.from_vertex(h), b = evolving.mesh.to_vertex(h);
+    result.feature_edges.push_back({std::min(a, b), std::max(a, b)});
+  }
+  std::sort(result.feature_edges.begin(), result.feature_edges.end());
+  for (Index v = 0; v < evolving.mesh.vertices_size(); ++v)
+    if (evolving.mesh.feature_valence(v) > 0) ++result.feature_vertices;
   if (result.mesh.num_vertices() != options.target_vertices)
     throw RemeshFailure(fmt::format("the result has {} vertices instead of {}", result.mesh.num_vertices(),
                                     options.target_vertices));

@@ -41,6 +41,10 @@ void print_summary(const RunSummary& s) {
                s.distance->relative_hausdorff, s.distance->metro_relative_hausdorff,
                s.distance->mean / s.distance->diagonal, s.distance->rms / s.distance->diagonal);
   }
+  if (r.resample.backbones > 0)
+    fmt::print("  features {} backbones ({} open), {} corners, {} feature vertices, {} feature edges\n",
+               r.resample.backbones, r.resample.open_backbones, r.resample.corners, r.feature_vertices,
+               r.feature_edges.size());
   fmt::print("  resample {} samples, {} original vertices removed, {} kept, {} budget removals, {} flips\n",
              r.resample.surface_samples, r.resample.old_vertices_removed, r.resample.old_vertices_kept,
              r.resample.budget_removals, r.resample.flips);
@@ -90,7 +94,13 @@ void write_json_report(const std::string& path, const RunSummary& s) {
                      {"rms", s.distance->rms},
                      {"diagonal", s.distance->diagonal}};
   }
+  j["features"] = {{"backbones", r.resample.backbones},
+                   {"open_backbones", r.resample.open_backbones},
+                   {"corners", r.resample.corners},
+                   {"feature_vertices", r.feature_vertices},
+                   {"feature_edges", r.feature_edges.size()}};
   j["resample"] = {{"surface_samples", r.resample.surface_samples},
+                   {"feature_samples", r.resample.feature_samples},
                    {"old_vertices_removed", r.resample.old_vertices_removed},
                    {"old_vertices_kept", r.resample.old_vertices_kept},
                    {"budget_removals", r.resample.budget_removals},

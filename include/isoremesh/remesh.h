@@ -45,6 +45,9 @@ struct StageTiming {
 struct ResampleReport {
   std::size_t surface_samples = 0;    //!< samples drawn on the surface
   std::size_t feature_samples = 0;    //!< samples on the feature skeleton, corners included
+  std::size_t backbones = 0;          //!< backbones of the input's feature skeleton
+  std::size_t open_backbones = 0;
+  std::size_t corners = 0;            //!< corners of the skeleton (kept exactly)
   std::size_t old_vertices_removed = 0;
   std::size_t old_vertices_kept = 0;  //!< originals that could not be deleted (they become ordinary vertices)
   std::size_t budget_removals = 0;    //!< random new vertices deleted to meet the budget exactly
@@ -63,6 +66,9 @@ struct RemeshResult {
   TriangleMesh mesh;
   //! For each output vertex, its point on the input mesh (input face index + barycentric).
   std::vector<SurfacePoint> surface_points;
+  //! The feature edges of the result (creases and boundary), as vertex pairs (a < b), sorted.
+  std::vector<std::array<Index, 2>> feature_edges;
+  std::size_t feature_vertices = 0;  //!< output vertices on a feature line, corners included
   std::vector<StageTiming> timings;
   std::vector<std::string> warnings;
   ResampleReport resample;
