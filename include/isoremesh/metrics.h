@@ -135,7 +135,8 @@ Vec3 closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, cons
 
 //! Bounding-volume hierarchy over a mesh's triangles for exact closest-point queries. Faces with
 //! an invalid index or a non-finite corner are left out. The mesh is copied; the BVH does not
-//! refer to it afterwards.
+//! refer to it afterwards. Queries are const and may run concurrently. A moved-from BVH may only
+//! be destroyed or assigned to.
 class TriangleBvh {
  public:
   struct Hit {
@@ -154,7 +155,8 @@ class TriangleBvh {
   //! Closest point of the surface to p.
   [[nodiscard]] Hit closest(const Vec3& p) const;
   //! Same, but starts from face `hint` (e.g. the previous query's face), which speeds up
-  //! coherent queries; the result does not depend on the hint.
+  //! coherent queries. The distance does not depend on the hint (only which face is reported
+  //! when several are equally close); an out-of-range hint is ignored.
   [[nodiscard]] Hit closest(const Vec3& p, Index hint) const;
   //! Closest point within `max_distance` of p; face == kInvalidIndex if there is none.
   [[nodiscard]] Hit closest_within(const Vec3& p, double max_distance) const;

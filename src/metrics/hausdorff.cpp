@@ -87,7 +87,7 @@ SamplingPlan plan_samples(const TriangleMesh& mesh, double face_budget, std::uin
     const double area = face_area(mesh, mesh.faces[f]);
     const double expected = area * per_area;
     if (expected >= 1.0) {
-      const auto k = static_cast<std::uint32_t>(std::lround(std::sqrt(expected)));
+      const auto k = static_cast<std::uint32_t>(std::min(std::lround(std::sqrt(expected)), 65535L));
       plan.face_division[i] = k;
       plan.face_samples[i] = k * k;
       plan.face_weight[i] = area / (k * k);
