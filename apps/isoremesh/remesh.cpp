@@ -10,6 +10,7 @@
 
 #include "commands.h"
 #include "isoremesh/errors.h"
+#include "isoremesh/feature_edges.h"
 #include "isoremesh/io.h"
 #include "isoremesh/metrics.h"
 #include "isoremesh/remesh.h"
@@ -34,6 +35,8 @@ struct RemeshArgs {
   bool triangulate = false;
   double features = -1.0;
   double corner_angle = -1.0;
+  std::string feature_edges;
+  std::string write_features;
 };
 
 double seconds_since(std::chrono::steady_clock::time_point start) {
@@ -58,6 +61,7 @@ int run_remesh(const RemeshArgs& args) {
   options.input_name = args.input;
   options.feature_angle_deg = args.features;
   options.corner_angle_deg = args.corner_angle;
+  if (!args.feature_edges.empty()) options.feature_edges = read_feature_edges(args.feature_edges);
   if (show_progress) {
     options.progress = [](std::string_view stage, double fraction) {
       fmt::print(stderr, "\r{:<12} {:5.1f}%", stage, 100.0 * fraction);
@@ -74,6 +78,7 @@ int run_remesh(const RemeshArgs& args) {
   write_options.single_precision = args.single_precision;
   write_options.ascii = args.ascii;
   write_mesh(args.output, result.mesh, write_options);
+  if (!args.write_features.empty()) write_feature_edges(args.write_features, result.feature_edges);
   timings.push_back({"write", seconds_since(start)});
 
   start = std::chrono::steady_clock::now();
@@ -138,6 +143,12 @@ Command add_remesh_command(CLI::App& parent) {
   app->add_option("--corner-angle", args->corner_angle,
                   "Also make a corner where a feature line or boundary turns by more than DEG degrees; off by default")
       ->check(CLI::Range(0.0, 180.0));
+  app->add_option("--feature-edges", args->feature_edges,
+                  "Also keep these edges as features: a text file with one edge per line as two 0-based input "
+                  "vertex indices ('#' starts a comment)")
+      ->check(CLI::ExistingFile);
+  app->add_option("--write-features", args->write_features,
+                  "Write the result's feature edges (creases and boundary) to this file, in the --feature-edges format");
   app->add_option("--report", args->report, "Write a JSON report (timings, counts, quality) to this file");
   app->add_flag("--hausdorff", args->hausdorff,
                 "Also measure the two-sided Hausdorff distance to the input (Metro-style sampling)");
