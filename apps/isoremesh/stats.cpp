@@ -3,6 +3,7 @@
 // Hausdorff distance and a topology comparison. Reports on any mesh it can parse, broken or not.
 #include <fmt/core.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -13,6 +14,8 @@
 #include <vector>
 
 #include "commands.h"
+#include "isoremesh/errors.h"
+#include "isoremesh/features.h"
 #include "isoremesh/io.h"
 #include "isoremesh/metrics.h"
 
@@ -26,7 +29,72 @@ struct StatsArgs {
   std::string mesh;
   std::string reference;
   bool json = false;
+  double features = -1.0;
+  double corner_angle = -1.0;
 };
+
+// The feature skeleton of one mesh, and with a reference how well the mesh keeps its features.
+struct FeatureReport {
+  std::optional<FeatureSkeletonInfo> skeleton;  // empty if the mesh is not a valid manifold
+  std::string error;
+};
+
+FeatureReport features_of(const TriangleMesh& mesh, const StatsArgs& args) {
+  FeatureReport report;
+  FeatureDetection detection;
+  detection.angle_deg = args.features;
+  detection.corner_angle_deg = args.corner_angle;
+  try {
+    report.skeleton = extract_feature_skeleton(mesh, detection);
+  } catch (const Error& e) {
+    report.error = e.what();
+  }
+  return report;
+}
+
+struct FeatureComparison {
+  double distance = 0.0;        // reference feature edges -> mesh feature edges
+  std::size_t corners_kept = 0;  // reference corners found at exactly their position in the mesh
+  std::size_t corners = 0;
+};
+
+FeatureComparison compare_features(const TriangleMesh& mesh, const FeatureSkeletonInfo& mesh_features,
+                                   const TriangleMesh& reference, const FeatureSkeletonInfo& reference_features) {
+  FeatureComparison c;
+  c.distance = feature_edge_distance(reference, reference_features.edges, mesh, mesh_features.edges);
+  std::vector<Vec3> positions = mesh.positions;
+  auto less = [](const Vec3& a, const Vec3& b) {
+    return a.x < b.x || (a.x == b.x && (a.y < b.y || (a.y == b.y && a.z < b.z)));
+  };
+  std::sort(positions.begin(), positions.end(), less);
+  c.corners = reference_features.corners.size();
+  for (Index v : reference_features.corners)
+    if (std::binary_search(positions.begin(), positions.end(), reference.positions[v], less)) ++c.corners_kept;
+  return c;
+}
+
+json to_json(const FeatureReport& r) {
+  if (!r.skeleton) return {{"error", r.error}};
+  std::size_t closed = 0;
+  for (const auto& b : r.skeleton->backbones) closed += b.closed ? 1 : 0;
+  return {{"backbones", r.skeleton->backbones.size()},
+          {"open_backbones", r.skeleton->open_backbones},
+          {"closed_backbones", closed},
+          {"corners", r.skeleton->corners.size()},
+          {"feature_edges", r.skeleton->edges.size()}};
+}
+
+void print_features(const FeatureReport& r, const std::string& label) {
+  if (!r.skeleton) {
+    fmt::print("features ({}): not available: {}\n", label, r.error);
+    return;
+  }
+  std::size_t closed = 0;
+  for (const auto& b : r.skeleton->backbones) closed += b.closed ? 1 : 0;
+  fmt::print("features ({}): {} backbones ({} open, {} closed), {} corners, {} feature edges\n", label,
+             r.skeleton->backbones.size(), r.skeleton->open_backbones, closed, r.skeleton->corners.size(),
+             r.skeleton->edges.size());
+}
 
 struct MeshReport {
   std::string path;
@@ -268,6 +336,20 @@ int run_stats(const StatsArgs& args) {
   }
   const bool same = reference_report && same_topology(mesh_report.topology, reference_report->topology);
 
+  const bool want_features = args.features >= 0.0 || args.corner_angle >= 0.0;
+  std::optional<FeatureReport> mesh_features, reference_features;
+  std::optional<FeatureComparison> feature_comparison;
+  if (want_features) {
+    mesh_features = features_of(mesh, args);
+    if (!args.reference.empty()) {
+      const TriangleMesh reference = read_mesh(args.reference, read_options);
+      reference_features = features_of(reference, args);
+      if (mesh_features->skeleton && reference_features->skeleton)
+        feature_comparison =
+            compare_features(mesh, *mesh_features->skeleton, reference, *reference_features->skeleton);
+    }
+  }
+
   if (args.json) {
     json j;
     j["mesh"] = to_json(mesh_report);
@@ -275,6 +357,15 @@ int run_stats(const StatsArgs& args) {
       j["reference"] = to_json(*reference_report);
       j["distance"] = to_json(*distance, seconds);
       j["same_topology"] = same;
+    }
+    if (mesh_features) j["mesh"]["features"] = to_json(*mesh_features);
+    if (reference_features) j["reference"]["features"] = to_json(*reference_features);
+    if (feature_comparison) {
+      const double diag = distance ? distance->diagonal : 0.0;
+      j["feature_distance"] = {{"distance", number(feature_comparison->distance)},
+                               {"relative", number(diag > 0.0 ? feature_comparison->distance / diag : std::numeric_limits<double>::quiet_NaN())},
+                               {"reference_corners", feature_comparison->corners},
+                               {"reference_corners_kept", feature_comparison->corners_kept}};
     }
     fmt::print("{}\n", j.dump(2));
     return kExitOk;
@@ -291,6 +382,17 @@ int run_stats(const StatsArgs& args) {
   fmt::print("\n");
   print_table(header, mesh_rows(reports));
   if (distance) print_distance(*distance, seconds, same);
+  if (mesh_features) {
+    fmt::print("\n");
+    print_features(*mesh_features, "mesh");
+  }
+  if (reference_features) print_features(*reference_features, "reference");
+  if (feature_comparison) {
+    const double diag = distance ? distance->diagonal : 0.0;
+    fmt::print("feature distance reference -> mesh: {}\n", distance_text(feature_comparison->distance, diag));
+    fmt::print("reference corners kept exactly: {} of {}\n", feature_comparison->corners_kept,
+               feature_comparison->corners);
+  }
   return kExitOk;
 }
 
@@ -307,6 +409,14 @@ Command add_stats_command(CLI::App& parent) {
   app->add_option("mesh", args->mesh, "Mesh to measure (.obj .off .ply .stl)")->required();
   app->add_option("--ref", args->reference, "Reference mesh to measure the distance to (e.g. the remesher's input)");
   app->add_flag("--json", args->json, "Print a JSON object instead of a table");
+  app->add_option("--features", args->features,
+                  "Also report the feature skeleton (creases of at least DEG degrees, and the boundary); with --ref, "
+                  "the distance from the reference's feature edges to the mesh's and how many reference corners "
+                  "the mesh keeps exactly")
+      ->check(CLI::Range(0.0, 180.0));
+  app->add_option("--corner-angle", args->corner_angle,
+                  "With --features: feature lines turning by more than DEG degrees make corners")
+      ->check(CLI::Range(0.0, 180.0));
   command.app = app;
   command.run = [args] { return run_stats(*args); };
   return command;

@@ -12,6 +12,77 @@
 
 namespace isoremesh {
 
+namespace {
+
+// Continues every crease line that ends at a vertex of feature valence 1 through the strongest
+// edge that bends by at least low_deg and keeps the line's direction within 45 degrees, until it
+// meets another feature line or no edge qualifies.
+void extend_dangling_creases(ReferenceMesh& r, double low_deg) {
+  const Index nv = r.num_vertices();
+  std::vector<Index> canonical;
+  for (Index fe = 0; fe < r.across.size(); ++fe)
+    if (r.across[fe] == kInvalidIndex || fe < r.across[fe]) canonical.push_back(fe);
+  auto endpoints = [&](Index fe) -> std::array<Index, 2> {
+    const Triangle& t = r.faces[face_of(fe)];
+    return {t[static_cast<std::size_t>(edge_of(fe))], t[static_cast<std::size_t>((edge_of(fe) + 1) % 3)]};
+  };
+  std::vector<Index> offset(nv + 1, 0);
+  for (Index fe : canonical)
+    for (Index v : endpoints(fe)) ++offset[v + 1];
+  for (Index v = 0; v < nv; ++v) offset[v + 1] += offset[v];
+  std::vector<Index> incident(offset[nv]);
+  {
+    std::vector<Index> fill(offset.begin(), offset.end() - 1);
+    for (Index fe : canonical)
+      for (Index v : endpoints(fe)) incident[fill[v]++] = fe;
+  }
+  auto tag = [&](Index fe, std::uint8_t value) {
+    r.feature[fe] = value;
+    if (r.across[fe] != kInvalidIndex) r.feature[r.across[fe]] = value;
+  };
+  std::vector<int> phi(nv, 0);
+  for (Index fe : canonical)
+    if (r.feature[fe])
+      for (Index v : endpoints(fe)) ++phi[v];
+  const double cos_low = std::cos(low_deg * std::numbers::pi / 180.0);
+  const double cos_turn = std::cos(std::numbers::pi / 4.0);
+  for (Index start = 0; start < nv; ++start) {
+    Index cur = start;
+    while (phi[cur] == 1) {
+      Index in = kInvalidIndex;
+      for (Index k = offset[cur]; k < offset[cur + 1]; ++k)
+        if (r.feature[incident[k]]) in = incident[k];
+      const auto in_ends = endpoints(in);
+      const Index from = in_ends[0] == cur ? in_ends[1] : in_ends[0];
+      const Vec3 direction = normalized(r.positions[cur] - r.positions[from]);
+      Index best = kInvalidIndex;
+      double best_dot = 2.0;
+      for (Index k = offset[cur]; k < offset[cur + 1]; ++k) {
+        const Index fe = incident[k];
+        if (r.feature[fe] || r.across[fe] == kInvalidIndex) continue;
+        const double d = dot(r.face_normals[face_of(fe)], r.face_normals[face_of(r.across[fe])]);
+        if (d > cos_low) continue;
+        const auto ends = endpoints(fe);
+        const Index w = ends[0] == cur ? ends[1] : ends[0];
+        if (dot(direction, normalized(r.positions[w] - r.positions[cur])) < cos_turn) continue;
+        if (d < best_dot) {
+          best_dot = d;
+          best = fe;
+        }
+      }
+      if (best == kInvalidIndex) break;
+      tag(best, 1);
+      const auto ends = endpoints(best);
+      const Index w = ends[0] == cur ? ends[1] : ends[0];
+      ++phi[cur];
+      ++phi[w];
+      cur = w;
+    }
+  }
+}
+
+}  // namespace
+
 void tag_feature_edges(ReferenceMesh& r, const FeatureOptions& options, std::string_view name) {
   if (options.angle_deg >= 0.0) {
     const double threshold = std::cos(options.angle_deg * std::numbers::pi / 180.0);
@@ -22,6 +93,8 @@ void tag_feature_edges(ReferenceMesh& r, const FeatureOptions& options, std::str
         r.feature[fe] = r.feature[other] = 1;
     }
   }
+  if (options.angle_deg >= 0.0 && options.extension_ratio > 0.0 && options.extension_ratio < 1.0)
+    extend_dangling_creases(r, options.angle_deg * options.extension_ratio);
   if (options.user_edges.empty()) return;
   struct Key {
     std::uint64_t key;

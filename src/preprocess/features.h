@@ -13,6 +13,10 @@ namespace isoremesh {
 
 struct FeatureOptions {
   double angle_deg = -1.0;  //!< tag edges whose face normals differ by >= this angle; < 0: off
+  //! Hysteresis: a crease line that ends in the open is continued through edges whose normals
+  //! differ by at least extension_ratio * angle_deg and that turn by at most 45 degrees from the
+  //! line, so that a crease softening below the threshold is not cut short. 0: off.
+  double extension_ratio = 0.5;
   //! User-tagged edges as pairs of (reference) vertex indices; each must be an edge of R.
   std::vector<std::array<Index, 2>> user_edges;
   //! A vertex on a feature line whose two feature edges turn by more than this becomes a
