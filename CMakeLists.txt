@@ -21,6 +21,7 @@ find_package(meshoptimizer REQUIRED)
 find_package(fmt REQUIRED)
 find_package(TBB REQUIRED)
 find_package(Threads REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
 add_library(isoremesh_warnings INTERFACE)
 target_compile_options(isoremesh_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
@@ -56,7 +57,7 @@ isoremesh_stage(io DEPS isoremesh_mesh PRIVATE_DEPS fmt::fmt)
 isoremesh_stage(metrics DEPS isoremesh_mesh PRIVATE_DEPS fmt::fmt TBB::tbb)
 isoremesh_stage(preprocess DEPS isoremesh_mesh PRIVATE_DEPS fmt::fmt meshoptimizer::meshoptimizer)
 isoremesh_stage(resample DEPS isoremesh_mesh PRIVATE_DEPS fmt::fmt)
-isoremesh_stage(relax DEPS isoremesh_mesh PRIVATE_DEPS fmt::fmt TBB::tbb)
+isoremesh_stage(relax DEPS isoremesh_mesh PRIVATE_DEPS fmt::fmt TBB::tbb Eigen3::Eigen)
 
 # The pipeline: src/remesh.cpp calls the stages in order.
 add_library(isoremesh STATIC src/remesh.cpp)

@@ -10,8 +10,10 @@
 
 #include "isoremesh/errors.h"
 #include "isoremesh/validate.h"
+#include "preprocess/density.h"
 #include "preprocess/preprocess.h"
 #include "relax/lloyd.h"
+#include "resample/nonuniform_sampling.h"
 #include "resample/resample.h"
 
 namespace isoremesh {
@@ -41,11 +43,21 @@ void report_progress(const RemeshOptions& options, std::string_view stage, doubl
 RemeshResult remesh(const TriangleMesh& input, const RemeshOptions& options) {
   if (options.target_vertices == 0) throw InvalidOptions("the target vertex count must be positive");
   if (options.iterations < 0) throw InvalidOptions("the number of Lloyd iterations must not be negative");
+  if (!(options.feature_tolerance >= 0.0)) throw InvalidOptions("the feature tolerance must be non-negative");
   if (!(options.density_exponent >= 0.0)) throw InvalidOptions("the density exponent must be non-negative");
   RemeshResult result;
   StageClock clock(result.timings);
 
   TriangleMesh mesh = input;
+  // User densities ride along as a vertex property, so that validation's dropping of unreferenced
+  // vertices keeps them matched to their vertices.
+  const bool user_density = options.density.mode == DensityMode::user;
+  const std::string density_key = "\x01isoremesh-density";
+  check_density_options(options.density);
+  if (user_density) {
+    check_user_density(options.density.values, input.num_vertices(), options.density.values_name, options.input_name);
+    mesh.vertex_properties[density_key] = options.density.values;
+  }
   const ValidationReport validation = validate_mesh(mesh, options.input_name);
   result.warnings = validation.warnings;
   clock.done("validate");
@@ -55,13 +67,21 @@ RemeshResult remesh(const TriangleMesh& input, const RemeshOptions& options) {
   preprocess_options.features.angle_deg = options.feature_angle_deg;
   preprocess_options.features.user_edges = options.feature_edges;
   preprocess_options.features.corner_angle_deg = options.corner_angle_deg;
+  preprocess_options.density = options.density;
+  if (user_density) {
+    preprocess_options.density.values = std::move(mesh.vertex_properties[density_key]);
+    mesh.vertex_properties.erase(density_key);
+  }
   const ReferenceMesh reference = preprocess(mesh, preprocess_options, options.input_name);
+  result.density = density_stats(reference.density, options.density.mode);
   clock.done("pre-process");
 
   report_progress(options, "resample", 0.0);
   ResampleOptions resample_options;
   resample_options.target_vertices = options.target_vertices;
   resample_options.seed = options.seed;
+  resample_options.feature_chord_tolerance = options.feature_tolerance;
+  resample_options.sampler = density_sampler(reference, NonuniformMethod::inversion);
   EvolvingMesh evolving = resample(reference, resample_options, &result.resample);
   result.resample.backbones = reference.skeleton.backbones.size();
   result.resample.open_backbones = reference.skeleton.open_backbones;

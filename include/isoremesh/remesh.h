@@ -12,6 +12,7 @@
 #include <string_view>
 #include <vector>
 
+#include "isoremesh/density.h"
 #include "isoremesh/mesh.h"
 
 namespace isoremesh {
@@ -26,6 +27,8 @@ struct RemeshOptions {
   std::uint64_t seed = 1;           //!< seed of the sampler; same seed, same output
   int threads = 0;                  //!< worker threads for relaxation; 0 = all cores
   double density_exponent = 2.0;    //!< CVT weight rho = d^exponent (ALGORITHM.md §9; [A] used 3)
+  //! The density field: uniform (default), from curvature, or user values per input vertex.
+  DensityOptions density;
   //! Sharp features: edges whose face normals differ by at least this angle (degrees) are kept
   //! as creases; < 0 turns detection off. Boundary edges are always features.
   double feature_angle_deg = -1.0;
@@ -33,6 +36,11 @@ struct RemeshOptions {
   std::vector<std::array<Index, 2>> feature_edges;
   //! A feature vertex whose line turns by more than this (degrees) becomes a corner; < 0: off.
   double corner_angle_deg = -1.0;
+  //! Feature lines are sampled more densely where they bend, so that the output's feature chain
+  //! stays within this fraction of the bounding-box diagonal of the input's (0: uniform spacing
+  //! along features, as in the paper). Off by default: without a matching surface density the
+  //! extra feature samples make poor triangles next to them.
+  double feature_tolerance = 0.0;
   std::string input_name = "input"; //!< how error messages name the input (e.g. its file name)
   ProgressCallback progress;        //!< optional
 };
@@ -73,6 +81,7 @@ struct RemeshResult {
   std::vector<std::string> warnings;
   ResampleReport resample;
   RelaxReport relax;
+  DensityStats density;  //!< the density field over the input's vertices
 };
 
 //! Remeshes `input` to exactly options.target_vertices vertices with the input's topology.

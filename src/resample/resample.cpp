@@ -60,6 +60,7 @@ EvolvingMesh resample(const ReferenceMesh& reference, const ResampleOptions& opt
 
   SkeletonSamplingOptions skeleton_options;
   skeleton_options.sqrt_density = options.sqrt_feature_density;
+  skeleton_options.chord_tolerance = options.feature_chord_tolerance * reference.bbox_diagonal;
   const SkeletonSampling skeleton = sample_skeleton(reference, budget, skeleton_options);
   // The skeleton may place a few samples more or fewer than its share: the surface evens it out.
   for (std::size_t c = 0; c < budget.num_components(); ++c) {
@@ -74,6 +75,7 @@ EvolvingMesh resample(const ReferenceMesh& reference, const ResampleOptions& opt
 
   MutualTessellationOptions tessellation_options;
   tessellation_options.seed = options.seed;
+  tessellation_options.sampler = options.sampler;
   const MutualTessellation tessellation =
       build_mutual_tessellation(reference, budget, skeleton.edge_samples, tessellation_options);
   EvolvingMesh e = make_evolving_mesh(reference, tessellation, skeleton.edge_samples);

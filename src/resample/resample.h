@@ -16,6 +16,12 @@ struct ResampleOptions {
   std::size_t target_vertices = 0;
   std::uint64_t seed = 1;
   bool sqrt_feature_density = true;  //!< ALGORITHM.md §5 [R]: sqrt(d) along features
+  //! Feature lines are sampled densely enough that their chords stay within this fraction of
+  //! the bounding-box diagonal of the input's feature polylines (0: the paper's uniform spacing).
+  double feature_chord_tolerance = 0.0;
+  //! Draws the surface samples of a face (MutualTessellationOptions::sampler); empty: the
+  //! tessellation's default for R.density.
+  BarycentricSampler sampler;
 };
 
 //! Builds the initial mesh E with exactly target_vertices vertices and R's topology; every

@@ -27,23 +27,53 @@ SkeletonSampling sample_skeleton(const ReferenceMesh& R, const ComponentBudget& 
   }
   const std::size_t nc = budget.num_components();
   out.placed.assign(nc, 0);
-  auto density = [&](Index v) { return options.sqrt_density ? std::sqrt(R.density[v]) : R.density[v]; };
+  auto base_density = [&](Index v) { return options.sqrt_density ? std::sqrt(R.density[v]) : R.density[v]; };
   auto edge_length = [&](Index u, Index w) { return distance(R.positions[u], R.positions[w]); };
 
-  // Per component: open backbones and total feature mass.
+  // Per component: open backbones and total feature mass (at the base density).
   std::vector<std::size_t> open(nc, 0);
   std::vector<double> mass(nc, 0.0);
   std::vector<Index> component(skeleton.backbones.size());
-  std::vector<double> backbone_mass(skeleton.backbones.size(), 0.0);
   for (std::size_t b = 0; b < skeleton.backbones.size(); ++b) {
     const Backbone& bb = skeleton.backbones[b];
     component[b] = budget.component_of_face[face_of(bb.edges.front())];
     for (std::size_t k = 0; k < bb.edges.size(); ++k) {
       const Index u = bb.vertices[k], w = bb.vertices[(k + 1) % bb.vertices.size()];
+      mass[component[b]] += 0.5 * edge_length(u, w) * (base_density(u) + base_density(w));
+    }
+    if (!bb.closed) ++open[component[b]];
+  }
+  // Local refinement where a backbone bends (see chord_tolerance): a factor >= 1 per vertex.
+  std::vector<double> refine(R.num_vertices(), 1.0);
+  if (options.chord_tolerance > 0.0) {
+    for (std::size_t b = 0; b < skeleton.backbones.size(); ++b) {
+      const Backbone& bb = skeleton.backbones[b];
+      const Index c = component[b];
+      const double gaps = static_cast<double>(open[c] + budget.feature_samples[c]);
+      if (gaps <= 0.0 || mass[c] <= 0.0) continue;
+      const std::size_t n = bb.vertices.size();
+      for (std::size_t k = 0; k < n; ++k) {
+        if (!bb.closed && (k == 0 || k + 1 == n)) continue;
+        const Index v = bb.vertices[k];
+        const Index a = bb.vertices[(k + n - 1) % n], w = bb.vertices[(k + 1) % n];
+        const Vec3 in = R.positions[v] - R.positions[a], onward = R.positions[w] - R.positions[v];
+        const double turn = std::atan2(norm(cross(in, onward)), dot(in, onward));
+        const double kappa = 2.0 * turn / (norm(in) + norm(onward));  // curvature of the polyline at v
+        if (kappa <= 0.0) continue;
+        const double spacing = (mass[c] / gaps) / base_density(v);  // partition spacing, in length
+        const double allowed = std::sqrt(8.0 * options.chord_tolerance / kappa);
+        if (spacing > allowed) refine[v] = std::max(refine[v], spacing / allowed);
+      }
+    }
+  }
+  auto density = [&](Index v) { return base_density(v) * refine[v]; };
+  std::vector<double> backbone_mass(skeleton.backbones.size(), 0.0);
+  for (std::size_t b = 0; b < skeleton.backbones.size(); ++b) {
+    const Backbone& bb = skeleton.backbones[b];
+    for (std::size_t k = 0; k < bb.edges.size(); ++k) {
+      const Index u = bb.vertices[k], w = bb.vertices[(k + 1) % bb.vertices.size()];
       backbone_mass[b] += 0.5 * edge_length(u, w) * (density(u) + density(w));
     }
-    mass[component[b]] += backbone_mass[b];
-    if (!bb.closed) ++open[component[b]];
   }
 
   std::vector<EdgeSampleList> samples;
@@ -53,7 +83,9 @@ SkeletonSampling sample_skeleton(const ReferenceMesh& R, const ComponentBudget& 
   for (std::size_t b = 0; b < skeleton.backbones.size(); ++b) {
     const Backbone& bb = skeleton.backbones[b];
     const Index c = component[b];
-    const std::size_t available = budget.feature_samples[c] > out.placed[c] ? budget.feature_samples[c] - out.placed[c] : 0;
+    // Refinement may ask for more samples than the partition's share: the surface gives them.
+    const std::size_t share = options.chord_tolerance > 0.0 ? budget.samples[c] / 2 : budget.feature_samples[c];
+    const std::size_t available = share > out.placed[c] ? share - out.placed[c] : 0;
     const double gaps = static_cast<double>(open[c] + budget.feature_samples[c]);
     const double spacing_global = gaps > 0.0 ? mass[c] / gaps : 0.0;  // R_f^{-1}
     const double m = backbone_mass[b] + carry[c];

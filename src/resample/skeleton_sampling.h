@@ -20,6 +20,10 @@ struct SkeletonSamplingOptions {
   //! A sample this close (as a fraction of its edge) to an edge end is snapped onto that
   //! original vertex, which is then kept ([A] uses 1e-5).
   double snap = 1e-5;
+  //! Chord tolerance [R, beyond the paper]: where a backbone bends so much that the spacing of
+  //! the partition would cut its curve by more than this distance (the sagitta h^2 kappa / 8), the
+  //! 1D density is raised locally so that it does not. Absolute length; <= 0: off.
+  double chord_tolerance = 0.0;
 };
 
 struct SkeletonSampling {
