@@ -7,6 +7,8 @@
 #include <unistd.h>
 
 #include <cctype>
+#include <cmath>
+#include <limits>
 #include <cerrno>
 #include <cstring>
 #include <memory>
@@ -99,8 +101,23 @@ std::unique_ptr<FileData> FileData::read(const std::filesystem::path& path) {
 
 // What every writer relies on: indices in range (a writer must never read out of bounds) and
 // vertex properties that can be stored.
-void check_writable(const std::filesystem::path& path, const TriangleMesh& mesh, MeshFormat format) {
+void check_writable(const std::filesystem::path& path, const TriangleMesh& mesh, MeshFormat format,
+                    const WriteOptions& options) {
   const std::size_t nv = mesh.num_vertices();
+  // Floats would silently turn large coordinates into infinities.
+  if (options.single_precision || (format == MeshFormat::stl && !options.ascii)) {
+    constexpr double kFloatMax = std::numeric_limits<float>::max();
+    for (std::size_t v = 0; v < nv; ++v) {
+      const Vec3& p = mesh.positions[v];
+      for (int k = 0; k < 3; ++k) {
+        if (std::isfinite(p[k]) && std::abs(p[k]) > kFloatMax) {
+          throw InvalidInput(fmt::format("cannot write '{}' in single precision: vertex {} has the coordinate {} = {}, "
+                                         "beyond the range of a float",
+                                         path.string(), v, "xyz"[k], p[k]));
+        }
+      }
+    }
+  }
   for (std::size_t f = 0; f < mesh.num_faces(); ++f) {
     for (const Index v : mesh.faces[f]) {
       if (v >= nv) {
@@ -157,7 +174,7 @@ TriangleMesh read_mesh(const std::filesystem::path& path, const ReadOptions& opt
 
 void write_mesh(const std::filesystem::path& path, const TriangleMesh& mesh, const WriteOptions& options) {
   const MeshFormat format = format_from_path(path);
-  check_writable(path, mesh, format);
+  check_writable(path, mesh, format, options);
   io::AtomicOutputFile out(path);
   switch (format) {
     case MeshFormat::obj: io::write_obj(out, mesh, options); break;

@@ -2,7 +2,9 @@
 // binary_big_endian; vertex x, y, z of any numeric type plus further scalar vertex properties
 // (kept by name), a face element with a list property vertex_indices / vertex_index, other
 // elements and properties skipped. Header counts are checked against the file size before use.
+#include <algorithm>
 #include <bit>
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <optional>
@@ -510,9 +512,17 @@ void write_ply(AtomicOutputFile& out, const TriangleMesh& mesh, const WriteOptio
   const char* type = single ? "float" : "double";
   out.write(fmt::format("property {0} x\nproperty {0} y\nproperty {0} z\n", type));
   std::vector<const std::vector<double>*> columns;
+  // Colour channels whose values are all whole numbers in [0, 255] are written as uchar, the type
+  // viewers expect for vertex colours; any other property keeps the coordinate type (lossless).
+  std::vector<std::uint8_t> as_uchar;
   for (const auto& [key, values] : mesh.vertex_properties) {
-    out.write(fmt::format("property {} {}\n", type, key));
+    const bool colour = key == "red" || key == "green" || key == "blue" || key == "alpha";
+    const bool bytes = colour && std::all_of(values.begin(), values.end(), [](double x) {
+                         return x >= 0.0 && x <= 255.0 && x == std::floor(x);
+                       });
+    out.write(fmt::format("property {} {}\n", bytes ? "uchar" : type, key));
     columns.push_back(&values);
+    as_uchar.push_back(bytes ? 1 : 0);
   }
   out.write(fmt::format("element face {}\nproperty list uchar {} vertex_indices\nend_header\n", mesh.num_faces(),
                         signed_index ? "int" : "uint"));
@@ -526,9 +536,13 @@ void write_ply(AtomicOutputFile& out, const TriangleMesh& mesh, const WriteOptio
       write_coordinate(out, p.y, single);
       out.put(' ');
       write_coordinate(out, p.z, single);
-      for (const auto* column : columns) {
+      for (std::size_t c = 0; c < columns.size(); ++c) {
         out.put(' ');
-        write_coordinate(out, (*column)[v], single);
+        if (as_uchar[c]) {
+          out.write_number(static_cast<std::uint64_t>((*columns[c])[v]));
+        } else {
+          write_coordinate(out, (*columns[c])[v], single);
+        }
       }
       out.put('\n');
     }
@@ -549,12 +563,20 @@ void write_ply(AtomicOutputFile& out, const TriangleMesh& mesh, const WriteOptio
       put_le(out, static_cast<float>(p.x));
       put_le(out, static_cast<float>(p.y));
       put_le(out, static_cast<float>(p.z));
-      for (const auto* column : columns) put_le(out, static_cast<float>((*column)[v]));
     } else {
       put_le(out, p.x);
       put_le(out, p.y);
       put_le(out, p.z);
-      for (const auto* column : columns) put_le(out, (*column)[v]);
+    }
+    for (std::size_t c = 0; c < columns.size(); ++c) {
+      const double x = (*columns[c])[v];
+      if (as_uchar[c]) {
+        put_le(out, static_cast<std::uint8_t>(x));
+      } else if (single) {
+        put_le(out, static_cast<float>(x));
+      } else {
+        put_le(out, x);
+      }
     }
   }
   for (const Triangle& t : mesh.faces) {

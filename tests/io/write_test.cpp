@@ -88,6 +88,17 @@ TEST(Write, InvalidMeshLeavesTheTargetUntouched) {
   EXPECT_EQ(dir.entries().size(), 1U);
 }
 
+TEST(Write, SinglePrecisionRefusesCoordinatesBeyondTheFloatRange) {
+  TempDir dir;
+  TriangleMesh m = test::octahedron();
+  m.positions[4].z = 1e39;
+  EXPECT_THROW(write_mesh(dir / "m.ply", m, {.single_precision = true}), InvalidInput);
+  EXPECT_THROW(write_mesh(dir / "m.stl", m), InvalidInput);  // binary STL is always float
+  EXPECT_TRUE(dir.entries().empty());
+  write_mesh(dir / "m.ply", m);  // doubles are fine
+  EXPECT_EQ(read_mesh(dir / "m.ply").positions[4].z, 1e39);
+}
+
 TEST(Write, FailureInTheMiddleRemovesTheTemporaryFile) {
   TempDir dir;
   test::write_bytes(dir / "big.ply", "precious");

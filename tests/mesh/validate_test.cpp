@@ -290,7 +290,8 @@ TEST(Validate, CoincidentVerticesGiveAWarning) {
 }
 
 TEST(Validate, LargeMeshIsFast) {
-  // 2M faces: a check of the O(n log n) claim with a generous bound (about 0.5 s expected).
+  // 2M faces: a check of the O(n log n) claim with a generous bound (under 1 s expected; a
+  // quadratic pass would take hours).
   TriangleMesh big = torus(1000, 1000);
   const auto start = std::chrono::steady_clock::now();
   validate_mesh(big, "torus");
