@@ -5,7 +5,6 @@
 
 #include <algorithm>
 #include <cstdint>
-#include <map>
 #include <numeric>
 #include <string>
 #include <utility>
@@ -47,18 +46,22 @@ inline Topology analyze(const TriangleMesh& mesh) {
     if (t.problem.empty()) t.problem = std::move(what);
   };
 
-  // Directed edge (a, b) -> face; each must occur once, and its reverse at most once.
-  std::map<std::pair<Index, Index>, std::size_t> directed;
+  // Directed edges (a, b, face), sorted: each must occur once, and its reverse at most once.
+  struct Directed {
+    Index a, b;
+    std::size_t face;
+    bool operator<(const Directed& o) const { return a != o.a ? a < o.a : b < o.b; }
+  };
+  std::vector<Directed> directed;
+  directed.reserve(3 * mesh.faces.size());
   std::vector<std::vector<std::size_t>> vertex_faces(mesh.num_vertices());
   double area_sum = 0.0;
   t.min_area = mesh.faces.empty() ? 0.0 : 1e300;
   for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
     const Triangle& tri = mesh.faces[f];
-    for (int i = 0; i < 3; ++i) {
-      if (tri[std::size_t(i)] >= mesh.num_vertices()) {
-        fail("face " + std::to_string(f) + " has an out-of-range index");
-        return t;
-      }
+    if (tri[0] >= mesh.num_vertices() || tri[1] >= mesh.num_vertices() || tri[2] >= mesh.num_vertices()) {
+      fail("face " + std::to_string(f) + " has an out-of-range index");
+      return t;
     }
     if (tri[0] == tri[1] || tri[1] == tri[2] || tri[2] == tri[0])
       fail("face " + std::to_string(f) + " repeats a vertex");
@@ -70,48 +73,52 @@ inline Topology analyze(const TriangleMesh& mesh) {
     area_sum += area;
     t.signed_volume += dot(p0, cross(p1, p2)) / 6.0;
     for (int i = 0; i < 3; ++i) {
-      const Index a = tri[std::size_t(i)];
-      const Index b = tri[std::size_t((i + 1) % 3)];
-      if (!directed.emplace(std::pair{a, b}, f).second)
-        fail("directed edge (" + std::to_string(a) + ", " + std::to_string(b) +
-             ") occurs twice: non-manifold or inconsistently oriented");
-      vertex_faces[a].push_back(f);
+      directed.push_back({tri[std::size_t(i)], tri[std::size_t((i + 1) % 3)], f});
+      vertex_faces[tri[std::size_t(i)]].push_back(f);
     }
   }
   t.mean_area = mesh.faces.empty() ? 0.0 : area_sum / static_cast<double>(mesh.faces.size());
+  std::sort(directed.begin(), directed.end());
+  for (std::size_t k = 1; k < directed.size(); ++k)
+    if (directed[k].a == directed[k - 1].a && directed[k].b == directed[k - 1].b)
+      fail("directed edge (" + std::to_string(directed[k].a) + ", " + std::to_string(directed[k].b) +
+           ") occurs twice: non-manifold or inconsistently oriented");
+  const auto find = [&](Index a, Index b) -> const Directed* {
+    const auto it = std::lower_bound(directed.begin(), directed.end(), Directed{a, b, 0});
+    return it != directed.end() && it->a == a && it->b == b ? &*it : nullptr;
+  };
 
   std::vector<std::size_t> parent(mesh.faces.size());
   std::iota(parent.begin(), parent.end(), std::size_t{0});
-  std::map<Index, Index> boundary_next;  // boundary edges (b, a) where (a, b) has no twin
-  for (const auto& [edge, f] : directed) {
-    const auto twin = directed.find({edge.second, edge.first});
-    if (twin == directed.end()) {
+  std::vector<Index> boundary_next(mesh.num_vertices(),
+                                   kInvalidIndex);  // boundary edge (b, a) where (a, b) has no twin
+  for (const Directed& edge : directed) {
+    const Directed* twin = find(edge.b, edge.a);
+    if (twin == nullptr) {
       ++t.edges;
       ++t.boundary_edges;
-      if (!boundary_next.emplace(edge.second, edge.first).second)
-        fail("vertex " + std::to_string(edge.second) + " has two boundary edges leaving it: non-manifold");
-    } else if (edge.first < edge.second) {
+      if (boundary_next[edge.b] != kInvalidIndex)
+        fail("vertex " + std::to_string(edge.b) + " has two boundary edges leaving it: non-manifold");
+      boundary_next[edge.b] = edge.a;
+    } else if (edge.a < edge.b) {
       ++t.edges;
-      parent[find_root(parent, f)] = find_root(parent, twin->second);
+      parent[find_root(parent, edge.face)] = find_root(parent, twin->face);
     }
   }
   for (std::size_t f = 0; f < parent.size(); ++f)
     if (find_root(parent, f) == f) ++t.components;
 
-  // Boundary loops: follow the boundary successor map until it closes.
-  std::map<Index, bool> seen;
-  for (const auto& [start, next] : boundary_next) {
-    if (seen[start]) continue;
+  // Boundary loops: follow the boundary successor until it closes.
+  std::vector<bool> seen(mesh.num_vertices(), false);
+  for (Index start = 0; start < mesh.num_vertices(); ++start) {
+    if (boundary_next[start] == kInvalidIndex || seen[start]) continue;
     ++t.boundary_loops;
-    Index v = start;
-    while (!seen[v]) {
+    for (Index v = start; !seen[v]; v = boundary_next[v]) {
       seen[v] = true;
-      const auto it = boundary_next.find(v);
-      if (it == boundary_next.end()) {
+      if (boundary_next[v] == kInvalidIndex) {
         fail("open boundary chain at vertex " + std::to_string(v));
         break;
       }
-      v = it->second;
     }
   }
 
@@ -123,16 +130,16 @@ inline Topology analyze(const TriangleMesh& mesh) {
       fail("vertex " + std::to_string(v) + " is unreferenced");
       continue;
     }
-    std::map<Index, std::vector<std::size_t>> by_neighbour;
-    for (std::size_t k = 0; k < around.size(); ++k) {
-      const Triangle& tri = mesh.faces[around[k]];
-      for (Index w : tri)
-        if (w != v) by_neighbour[w].push_back(k);
-    }
+    std::vector<std::pair<Index, std::size_t>> by_neighbour;  // (other vertex, local face)
+    for (std::size_t k = 0; k < around.size(); ++k)
+      for (Index w : mesh.faces[around[k]])
+        if (w != v) by_neighbour.emplace_back(w, k);
+    std::sort(by_neighbour.begin(), by_neighbour.end());
     std::vector<std::size_t> fan(around.size());
     std::iota(fan.begin(), fan.end(), std::size_t{0});
-    for (const auto& [w, ks] : by_neighbour)
-      for (std::size_t k : ks) fan[find_root(fan, k)] = find_root(fan, ks[0]);
+    for (std::size_t k = 1; k < by_neighbour.size(); ++k)
+      if (by_neighbour[k].first == by_neighbour[k - 1].first)
+        fan[find_root(fan, by_neighbour[k].second)] = find_root(fan, by_neighbour[k - 1].second);
     std::size_t fans = 0;
     for (std::size_t k = 0; k < fan.size(); ++k) fans += find_root(fan, k) == k ? 1 : 0;
     if (fans != 1)
