@@ -3,6 +3,7 @@
 // Usage: bench_io_bench [mesh | -] [runs]; without a mesh (or "-"), a 1225 x 1225 height-field grid
 // (1.5M vertices, 3M faces, full-precision doubles) is generated. The shared Nefertiti mesh
 // (1.25M vertices) is measured too when present.
+#include <fmt/format.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -14,8 +15,6 @@
 #include <functional>
 #include <string>
 #include <vector>
-
-#include <fmt/format.h>
 
 #include "isoremesh/errors.h"
 #include "isoremesh/io.h"
@@ -79,7 +78,8 @@ Timing measure(int runs, const std::function<void()>& work) {
   return {median(wall), median(cpu)};
 }
 
-void bench_mesh(const std::string& title, const TriangleMesh& mesh, const std::filesystem::path& folder, int runs) {
+void bench_mesh(const std::string& title, const TriangleMesh& mesh, const std::filesystem::path& folder,
+                int runs) {
   fmt::print("\n### {} ({} vertices, {} faces)\n\n", title, mesh.num_vertices(), mesh.num_faces());
   fmt::print("| format | file size | write (wall) | write (CPU) | read (wall) | read (CPU) |\n");
   fmt::print("|---|---:|---:|---:|---:|---:|\n");
@@ -103,7 +103,8 @@ void bench_mesh(const std::string& title, const TriangleMesh& mesh, const std::f
     const Timing read = measure(runs, [&] { faces = isoremesh::read_mesh(path).num_faces(); });
     if (faces != mesh.num_faces()) fmt::print(stderr, "warning: {} read back {} faces\n", c.file, faces);
     fmt::print("| {} | {:.1f} MB | {:.3f} s | {:.3f} s | {:.3f} s | {:.3f} s |\n", c.label,
-               static_cast<double>(std::filesystem::file_size(path)) / 1e6, write.wall, write.cpu, read.wall, read.cpu);
+               static_cast<double>(std::filesystem::file_size(path)) / 1e6, write.wall, write.cpu, read.wall,
+               read.cpu);
     std::filesystem::remove(path);
   }
   const Timing validate = measure(runs, [&] {
@@ -119,14 +120,16 @@ void bench_mesh(const std::string& title, const TriangleMesh& mesh, const std::f
 int main(int argc, char** argv) {
   try {
     const int runs = argc > 2 ? std::max(1, std::atoi(argv[2])) : 5;
-    const auto folder = std::filesystem::temp_directory_path() / fmt::format("isoremesh-io-bench-{}", ::getpid());
+    const auto folder =
+        std::filesystem::temp_directory_path() / fmt::format("isoremesh-io-bench-{}", ::getpid());
     std::filesystem::create_directories(folder);
     fmt::print("## Mesh I/O (median of {} runs)\n", runs);
     if (argc > 1 && std::string(argv[1]) != "-") {
       bench_mesh(argv[1], isoremesh::read_mesh(argv[1]), folder, runs);
     } else {
       bench_mesh("height-field grid 1225 x 1225", height_field(1225), folder, runs);
-      const auto nefertiti = std::filesystem::path(ISOREMESH_SHARED_DIR) / "meshes" / "nefertiti_x25_1.25M.ply";
+      const auto nefertiti =
+          std::filesystem::path(ISOREMESH_SHARED_DIR) / "meshes" / "nefertiti_x25_1.25M.ply";
       if (std::filesystem::exists(nefertiti)) {
         bench_mesh("nefertiti_x25_1.25M.ply", isoremesh::read_mesh(nefertiti), folder, runs);
       }

@@ -3,6 +3,7 @@
 #include "io/atomic_file.h"
 
 #include <fcntl.h>
+#include <fmt/format.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -11,8 +12,6 @@
 #include <chrono>
 #include <cstdio>
 #include <system_error>
-
-#include <fmt/format.h>
 
 #include "isoremesh/errors.h"
 
@@ -48,8 +47,7 @@ AtomicOutputFile::AtomicOutputFile(std::filesystem::path target) : target_(std::
   if (fd_ < 0) {
     temp_.clear();
     throw IOError(fmt::format("cannot write '{}': cannot create a temporary file in '{}': {}",
-                              target_.string(), folder.empty() ? "." : folder.string(),
-                              error_text(error)));
+                              target_.string(), folder.empty() ? "." : folder.string(), error_text(error)));
   }
   buffer_ = std::make_unique_for_overwrite<char[]>(kCapacity);
 }

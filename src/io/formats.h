@@ -2,13 +2,13 @@
 // (obj.cpp, off.cpp, ply.cpp, stl.cpp), and the pieces they share.
 #pragma once
 
+#include <fmt/format.h>
+
 #include <cstddef>
 #include <cstdint>
 #include <string>
 #include <string_view>
 #include <vector>
-
-#include <fmt/format.h>
 
 #include "io/atomic_file.h"
 #include "isoremesh/io.h"

@@ -1,26 +1,26 @@
 // Mesh I/O entry points: the format from the file extension, the whole file read in one go
 // (the readers then parse memory, which is what makes them fast), and the checks every writer
 // relies on before an atomic write.
+#include "isoremesh/io.h"
+
 #include <fcntl.h>
+#include <fmt/format.h>
 #include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <cctype>
-#include <cmath>
-#include <limits>
 #include <cerrno>
+#include <cmath>
 #include <cstring>
+#include <limits>
 #include <memory>
 #include <string>
 #include <system_error>
 
-#include <fmt/format.h>
-
 #include "io/atomic_file.h"
 #include "io/formats.h"
 #include "isoremesh/errors.h"
-#include "isoremesh/io.h"
 
 namespace isoremesh {
 namespace {
@@ -79,7 +79,8 @@ std::unique_ptr<FileData> FileData::read(const std::filesystem::path& path) {
     }
     data->size_ = 0;  // fall back to read(2)
   }
-  std::size_t capacity = S_ISREG(info.st_mode) ? static_cast<std::size_t>(info.st_size) + 1 : std::size_t{1} << 16;
+  std::size_t capacity =
+      S_ISREG(info.st_mode) ? static_cast<std::size_t>(info.st_size) + 1 : std::size_t{1} << 16;
   data->buffer_ = std::make_unique_for_overwrite<char[]>(capacity);
   while (true) {
     if (data->size_ == capacity) {
@@ -111,9 +112,10 @@ void check_writable(const std::filesystem::path& path, const TriangleMesh& mesh,
       const Vec3& p = mesh.positions[v];
       for (int k = 0; k < 3; ++k) {
         if (std::isfinite(p[k]) && std::abs(p[k]) > kFloatMax) {
-          throw InvalidInput(fmt::format("cannot write '{}' in single precision: vertex {} has the coordinate {} = {}, "
-                                         "beyond the range of a float",
-                                         path.string(), v, "xyz"[k], p[k]));
+          throw InvalidInput(
+              fmt::format("cannot write '{}' in single precision: vertex {} has the coordinate {} = {}, "
+                          "beyond the range of a float",
+                          path.string(), v, "xyz"[k], p[k]));
         }
       }
     }
@@ -121,9 +123,10 @@ void check_writable(const std::filesystem::path& path, const TriangleMesh& mesh,
   for (std::size_t f = 0; f < mesh.num_faces(); ++f) {
     for (const Index v : mesh.faces[f]) {
       if (v >= nv) {
-        throw InvalidInput(fmt::format("cannot write '{}': face {} has a vertex index {} out of range (mesh has {} "
-                                       "vertices)",
-                                       path.string(), f, v, nv));
+        throw InvalidInput(
+            fmt::format("cannot write '{}': face {} has a vertex index {} out of range (mesh has {} "
+                        "vertices)",
+                        path.string(), f, v, nv));
       }
     }
   }
@@ -136,7 +139,8 @@ void check_writable(const std::filesystem::path& path, const TriangleMesh& mesh,
     bool valid = !name.empty() && name != "x" && name != "y" && name != "z";
     for (const char c : name) valid = valid && std::isgraph(static_cast<unsigned char>(c)) != 0;
     if (!valid) {
-      throw InvalidInput(fmt::format("cannot write '{}': '{}' is not a valid PLY property name", path.string(), name));
+      throw InvalidInput(
+          fmt::format("cannot write '{}': '{}' is not a valid PLY property name", path.string(), name));
     }
   }
 }
@@ -158,10 +162,14 @@ TriangleMesh read_mesh_from_memory(std::string_view data, MeshFormat format, std
                                    const ReadOptions& options) {
   if (data.empty()) throw ParseError(fmt::format("{}: the file is empty (0 bytes)", name));
   switch (format) {
-    case MeshFormat::obj: return io::read_obj(data, name, options);
-    case MeshFormat::off: return io::read_off(data, name, options);
-    case MeshFormat::ply: return io::read_ply(data, name, options);
-    case MeshFormat::stl: return io::read_stl(data, name, options);
+    case MeshFormat::obj:
+      return io::read_obj(data, name, options);
+    case MeshFormat::off:
+      return io::read_off(data, name, options);
+    case MeshFormat::ply:
+      return io::read_ply(data, name, options);
+    case MeshFormat::stl:
+      return io::read_stl(data, name, options);
   }
   throw InvalidOptions(fmt::format("{}: unknown mesh format", name));
 }
@@ -177,10 +185,18 @@ void write_mesh(const std::filesystem::path& path, const TriangleMesh& mesh, con
   check_writable(path, mesh, format, options);
   io::AtomicOutputFile out(path);
   switch (format) {
-    case MeshFormat::obj: io::write_obj(out, mesh, options); break;
-    case MeshFormat::off: io::write_off(out, mesh, options); break;
-    case MeshFormat::ply: io::write_ply(out, mesh, options); break;
-    case MeshFormat::stl: io::write_stl(out, mesh, options); break;
+    case MeshFormat::obj:
+      io::write_obj(out, mesh, options);
+      break;
+    case MeshFormat::off:
+      io::write_off(out, mesh, options);
+      break;
+    case MeshFormat::ply:
+      io::write_ply(out, mesh, options);
+      break;
+    case MeshFormat::stl:
+      io::write_stl(out, mesh, options);
+      break;
   }
   out.commit();
 }

@@ -1,10 +1,10 @@
 // Wavefront OBJ reader and writer, geometry only: "v x y z [w | r g b]" and "f" lines whose
 // corners are "i", "i/t", "i//n" or "i/t/n" (1-based, or negative = relative to the last vertex).
 // Texture coordinates, normals, groups, materials and other statements are ignored.
+#include <fmt/format.h>
+
 #include <cstdint>
 #include <string_view>
-
-#include <fmt/format.h>
 
 #include "io/formats.h"
 #include "io/text_scanner.h"
@@ -27,7 +27,8 @@ TriangleMesh read_obj(std::string_view data, std::string_view name, const ReadOp
     if (keyword == "v") {
       Vec3 p;
       if (!s.read_double(p.x) || !s.read_double(p.y) || !s.read_double(p.z)) {
-        s.fail(fmt::format("vertex {}: expected 3 coordinates, found '{}'", mesh.positions.size(), s.excerpt()));
+        s.fail(
+            fmt::format("vertex {}: expected 3 coordinates, found '{}'", mesh.positions.size(), s.excerpt()));
       }
       if (mesh.positions.size() >= kMaxVertices) s.fail("too many vertices");
       mesh.positions.push_back(p);
@@ -40,19 +41,22 @@ TriangleMesh read_obj(std::string_view data, std::string_view name, const ReadOp
           s.fail(fmt::format("face {}: expected a vertex index, found '{}'", face_number, s.excerpt()));
         }
         s.skip_token_rest();  // "/t/n"
-        if (index == 0) s.fail(fmt::format("face {} has the vertex index 0 (OBJ indices start at 1)", face_number));
+        if (index == 0)
+          s.fail(fmt::format("face {} has the vertex index 0 (OBJ indices start at 1)", face_number));
         // Relative indices count back from the last vertex defined so far.
         const std::int64_t absolute = index > 0 ? index - 1 : count + index;
         if (absolute < 0) {
-          s.fail(fmt::format("face {}: relative vertex index {} points before the first vertex ({} defined so far)",
-                             face_number, index, count));
+          s.fail(fmt::format(
+              "face {}: relative vertex index {} points before the first vertex ({} defined so far)",
+              face_number, index, count));
         }
         if (static_cast<std::uint64_t>(absolute) >= kInvalidIndex) {
           s.fail(fmt::format("face {} has a vertex index {} beyond the 32-bit range", face_number, index));
         }
         corners.push_back(static_cast<Index>(absolute));
       }
-      if (corners.size() < 3) s.fail(fmt::format("face {} has {} vertices (at least 3 needed)", face_number, corners.size()));
+      if (corners.size() < 3)
+        s.fail(fmt::format("face {} has {} vertices (at least 3 needed)", face_number, corners.size()));
       if (corners.size() > 3 && !options.triangulate_polygons) {
         s.fail(polygon_rejected_message(face_number, corners.size()));
       }

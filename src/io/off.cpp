@@ -1,11 +1,11 @@
 // OFF reader and writer (Geomview Object File Format): optional [ST][C][N][n]OFF keyword, counts
 // "V F E", one vertex per line (extra per-vertex data such as colours or normals ignored), one
 // polygon per line "n i0 ... in-1" (trailing colour ignored), '#' comments anywhere.
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cstdint>
 #include <string_view>
-
-#include <fmt/format.h>
 
 #include "io/formats.h"
 #include "io/text_scanner.h"
@@ -55,7 +55,8 @@ TriangleMesh read_off(std::string_view data, std::string_view name, const ReadOp
     if (iequals(s.peek_token(), "BINARY")) s.fail("binary OFF files are not supported");
     if (has_dimension) {
       const std::uint64_t dimension = read_count(s, "dimension");
-      if (dimension != 3) s.fail(fmt::format("only 3D OFF files are supported (nOFF dimension {})", dimension));
+      if (dimension != 3)
+        s.fail(fmt::format("only 3D OFF files are supported (nOFF dimension {})", dimension));
     }
   }
   const std::uint64_t num_vertices = read_count(s, "vertex");
@@ -92,7 +93,8 @@ TriangleMesh read_off(std::string_view data, std::string_view name, const ReadOp
     s.skip_space_and_comments(kComment);
     if (s.at_end()) s.fail(fmt::format("file ends after {} of {} faces", f, num_faces));
     std::int64_t sides = 0;
-    if (!s.read_int(sides)) s.fail(fmt::format("face {}: expected a vertex count, found '{}'", f, s.excerpt()));
+    if (!s.read_int(sides))
+      s.fail(fmt::format("face {}: expected a vertex count, found '{}'", f, s.excerpt()));
     if (sides < 3) s.fail(fmt::format("face {} has {} vertices (at least 3 needed)", f, sides));
     if (sides > 3 && !options.triangulate_polygons) {
       s.fail(polygon_rejected_message(f, static_cast<std::size_t>(sides)));

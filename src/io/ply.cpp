@@ -2,6 +2,8 @@
 // binary_big_endian; vertex x, y, z of any numeric type plus further scalar vertex properties
 // (kept by name), a face element with a list property vertex_indices / vertex_index, other
 // elements and properties skipped. Header counts are checked against the file size before use.
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <bit>
 #include <cmath>
@@ -11,8 +13,6 @@
 #include <string>
 #include <string_view>
 #include <vector>
-
-#include <fmt/format.h>
 
 #include "io/formats.h"
 #include "io/text_scanner.h"
@@ -38,13 +38,17 @@ std::optional<Type> parse_type(std::string_view word) {
 std::size_t size_of(Type t) {
   switch (t) {
     case Type::i8:
-    case Type::u8: return 1;
+    case Type::u8:
+      return 1;
     case Type::i16:
-    case Type::u16: return 2;
+    case Type::u16:
+      return 2;
     case Type::i32:
     case Type::u32:
-    case Type::f32: return 4;
-    case Type::f64: return 8;
+    case Type::f32:
+      return 4;
+    case Type::f64:
+      return 8;
   }
   return 0;
 }
@@ -175,14 +179,22 @@ T load(const char* p) {
 template <bool kSwap>
 double load_double(const char* p, Type t) {
   switch (t) {
-    case Type::i8: return load<kSwap, std::int8_t>(p);
-    case Type::u8: return load<kSwap, std::uint8_t>(p);
-    case Type::i16: return load<kSwap, std::int16_t>(p);
-    case Type::u16: return load<kSwap, std::uint16_t>(p);
-    case Type::i32: return load<kSwap, std::int32_t>(p);
-    case Type::u32: return load<kSwap, std::uint32_t>(p);
-    case Type::f32: return static_cast<double>(load<kSwap, float>(p));
-    case Type::f64: return load<kSwap, double>(p);
+    case Type::i8:
+      return load<kSwap, std::int8_t>(p);
+    case Type::u8:
+      return load<kSwap, std::uint8_t>(p);
+    case Type::i16:
+      return load<kSwap, std::int16_t>(p);
+    case Type::u16:
+      return load<kSwap, std::uint16_t>(p);
+    case Type::i32:
+      return load<kSwap, std::int32_t>(p);
+    case Type::u32:
+      return load<kSwap, std::uint32_t>(p);
+    case Type::f32:
+      return static_cast<double>(load<kSwap, float>(p));
+    case Type::f64:
+      return load<kSwap, double>(p);
   }
   return 0.0;
 }
@@ -190,14 +202,21 @@ double load_double(const char* p, Type t) {
 template <bool kSwap>
 std::int64_t load_int(const char* p, Type t) {
   switch (t) {
-    case Type::i8: return load<kSwap, std::int8_t>(p);
-    case Type::u8: return load<kSwap, std::uint8_t>(p);
-    case Type::i16: return load<kSwap, std::int16_t>(p);
-    case Type::u16: return load<kSwap, std::uint16_t>(p);
-    case Type::i32: return load<kSwap, std::int32_t>(p);
-    case Type::u32: return load<kSwap, std::uint32_t>(p);
+    case Type::i8:
+      return load<kSwap, std::int8_t>(p);
+    case Type::u8:
+      return load<kSwap, std::uint8_t>(p);
+    case Type::i16:
+      return load<kSwap, std::int16_t>(p);
+    case Type::u16:
+      return load<kSwap, std::uint16_t>(p);
+    case Type::i32:
+      return load<kSwap, std::int32_t>(p);
+    case Type::u32:
+      return load<kSwap, std::uint32_t>(p);
     case Type::f32:
-    case Type::f64: break;  // rejected by the header checks
+    case Type::f64:
+      break;  // rejected by the header checks
   }
   return 0;
 }
@@ -233,7 +252,9 @@ class PlyReader {
 
     for (Element& element : header.elements) {
       switch (header.format) {
-        case Format::ascii: read_ascii(element); break;
+        case Format::ascii:
+          read_ascii(element);
+          break;
         case Format::binary_little_endian:
           if constexpr (std::endian::native == std::endian::little) {
             read_binary<false>(element);
@@ -265,7 +286,8 @@ class PlyReader {
   }
 
   void prepare_vertices(Element& element) {
-    if (element.count > kMaxVertices) fail_header(element, fmt::format("too many vertices ({})", element.count));
+    if (element.count > kMaxVertices)
+      fail_header(element, fmt::format("too many vertices ({})", element.count));
     bool have[3] = {false, false, false};
     int next_extra = 3;
     for (Property& property : element.properties) {
@@ -291,7 +313,8 @@ class PlyReader {
     bool found = false;
     for (Property& property : element.properties) {
       if (property.name == "vertex_indices" || property.name == "vertex_index") {
-        if (!property.is_list) fail_header(element, fmt::format("face property '{}' is not a list", property.name));
+        if (!property.is_list)
+          fail_header(element, fmt::format("face property '{}' is not a list", property.name));
         if (!is_integer(property.type)) {
           fail_header(element, fmt::format("face property '{}' does not hold integers", property.name));
         }
@@ -384,12 +407,15 @@ class PlyReader {
         if (!property.is_list) {
           const std::size_t bytes = size_of(property.type);
           if (bytes > size - pos_) fail_data(element, item, "the file ends inside this element (truncated)");
-          if (is_vertex) store_vertex_value(property.target, load_double<kSwap>(base + pos_, property.type), position, columns);
+          if (is_vertex)
+            store_vertex_value(property.target, load_double<kSwap>(base + pos_, property.type), position,
+                               columns);
           pos_ += bytes;
           continue;
         }
         const std::size_t count_bytes = size_of(property.count_type);
-        if (count_bytes > size - pos_) fail_data(element, item, "the file ends inside this element (truncated)");
+        if (count_bytes > size - pos_)
+          fail_data(element, item, "the file ends inside this element (truncated)");
         const std::int64_t n = load_int<kSwap>(base + pos_, property.count_type);
         if (n < 0) fail_data(element, item, fmt::format("negative list length {}", n));
         pos_ += count_bytes;
@@ -432,8 +458,8 @@ class PlyReader {
           next_value(item);
           double value = 0.0;
           if (!s.read_double(value)) {
-            s.fail(fmt::format("{} {}: expected a number for '{}', found '{}'", element.name, item, property.name,
-                               s.excerpt()));
+            s.fail(fmt::format("{} {}: expected a number for '{}', found '{}'", element.name, item,
+                               property.name, s.excerpt()));
           }
           if (is_vertex) store_vertex_value(property.target, value, position, columns);
           continue;
@@ -524,8 +550,8 @@ void write_ply(AtomicOutputFile& out, const TriangleMesh& mesh, const WriteOptio
     columns.push_back(&values);
     as_uchar.push_back(bytes ? 1 : 0);
   }
-  out.write(fmt::format("element face {}\nproperty list uchar {} vertex_indices\nend_header\n", mesh.num_faces(),
-                        signed_index ? "int" : "uint"));
+  out.write(fmt::format("element face {}\nproperty list uchar {} vertex_indices\nend_header\n",
+                        mesh.num_faces(), signed_index ? "int" : "uint"));
 
   const std::size_t nv = mesh.num_vertices();
   if (options.ascii) {

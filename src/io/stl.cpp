@@ -3,13 +3,13 @@
 // STL stores each facet's corners separately; corners at exactly the same position (same bits,
 // -0 taken as +0) are welded into one vertex so that the surface is connected. Nothing else is
 // merged or dropped.
+#include <fmt/format.h>
+
 #include <bit>
 #include <cstdint>
 #include <cstring>
 #include <string_view>
 #include <vector>
-
-#include <fmt/format.h>
 
 #include "io/formats.h"
 #include "io/text_scanner.h"
@@ -55,7 +55,8 @@ class PositionWelder {
     bool operator==(const Bits&) const = default;
   };
   static Bits bits(const Vec3& p) {
-    return {std::bit_cast<std::uint64_t>(p.x), std::bit_cast<std::uint64_t>(p.y), std::bit_cast<std::uint64_t>(p.z)};
+    return {std::bit_cast<std::uint64_t>(p.x), std::bit_cast<std::uint64_t>(p.y),
+            std::bit_cast<std::uint64_t>(p.z)};
   }
   static std::size_t hash(const Bits& b) {
     std::uint64_t h = b.x * 0x9e3779b97f4a7c15ULL;
@@ -98,9 +99,10 @@ std::uint32_t load_u32_le(const char* p) {
 TriangleMesh read_binary_stl(std::string_view data, std::string_view name) {
   const std::uint64_t count = load_u32_le(data.data() + 80);
   if (84 + 50 * count > data.size()) {
-    throw ParseError(fmt::format("{}: binary STL header claims {} facets ({} bytes), but the file has {} bytes "
-                                 "(truncated, or not an STL file)",
-                                 name, count, 84 + 50 * count, data.size()));
+    throw ParseError(
+        fmt::format("{}: binary STL header claims {} facets ({} bytes), but the file has {} bytes "
+                    "(truncated, or not an STL file)",
+                    name, count, 84 + 50 * count, data.size()));
   }
   TriangleMesh mesh;
   mesh.faces.reserve(count);
@@ -112,9 +114,9 @@ TriangleMesh read_binary_stl(std::string_view data, std::string_view name) {
     Triangle t;
     for (int k = 0; k < 3; ++k) {
       const char* q = p + 12 + 12 * k;  // after the facet normal
-      t[static_cast<std::size_t>(k)] = welder.insert({static_cast<double>(load_float_le(q)),
-                                                      static_cast<double>(load_float_le(q + 4)),
-                                                      static_cast<double>(load_float_le(q + 8))});
+      t[static_cast<std::size_t>(k)] =
+          welder.insert({static_cast<double>(load_float_le(q)), static_cast<double>(load_float_le(q + 4)),
+                         static_cast<double>(load_float_le(q + 8))});
     }
     mesh.faces.push_back(t);
   }
@@ -161,15 +163,18 @@ TriangleMesh read_ascii_stl(std::string_view data, std::string_view name, const 
         s.skip_space_and_comments('\0');
         const std::string_view t = s.token();
         if (iequals(t, "endloop")) break;
-        if (!iequals(t, "vertex")) s.fail(fmt::format("facet {}: expected 'vertex' or 'endloop', found '{}'", facet, t));
+        if (!iequals(t, "vertex"))
+          s.fail(fmt::format("facet {}: expected 'vertex' or 'endloop', found '{}'", facet, t));
         Vec3 p;
         if (!s.read_double(p.x) || !s.read_double(p.y) || !s.read_double(p.z)) {
           s.fail(fmt::format("facet {}: expected 3 vertex coordinates, found '{}'", facet, s.excerpt()));
         }
         corners.push_back(welder.insert(p));
       }
-      if (corners.size() < 3) s.fail(fmt::format("facet {} has {} vertices (at least 3 needed)", facet, corners.size()));
-      if (corners.size() > 3 && !options.triangulate_polygons) s.fail(polygon_rejected_message(facet, corners.size()));
+      if (corners.size() < 3)
+        s.fail(fmt::format("facet {} has {} vertices (at least 3 needed)", facet, corners.size()));
+      if (corners.size() > 3 && !options.triangulate_polygons)
+        s.fail(polygon_rejected_message(facet, corners.size()));
       add_polygon(mesh.faces, corners.data(), corners.size());
       expect("endfacet");
       ++facet;
@@ -184,7 +189,8 @@ TriangleMesh read_ascii_stl(std::string_view data, std::string_view name, const 
 // ASCII files start with "solid" and have facets (or end with "endsolid"); binary files may also
 // start with "solid" (some exporters write it in the header), so their exact size decides first.
 bool is_ascii_stl(std::string_view data) {
-  if (data.size() >= 84 && 84 + 50 * std::uint64_t{load_u32_le(data.data() + 80)} == data.size()) return false;
+  if (data.size() >= 84 && 84 + 50 * std::uint64_t{load_u32_le(data.data() + 80)} == data.size())
+    return false;
   std::size_t i = 0;
   while (i < data.size() && is_space(data[i])) ++i;
   if (!iequals(data.substr(i, 5), "solid")) return false;
@@ -209,9 +215,10 @@ void put_float(AtomicOutputFile& out, double value) {
 TriangleMesh read_stl(std::string_view data, std::string_view name, const ReadOptions& options) {
   if (is_ascii_stl(data)) return read_ascii_stl(data, name, options);
   if (data.size() < 84) {
-    throw ParseError(fmt::format("{}: not an STL file (no 'solid' keyword, and {} bytes are too few for a binary STL "
-                                 "header)",
-                                 name, data.size()));
+    throw ParseError(
+        fmt::format("{}: not an STL file (no 'solid' keyword, and {} bytes are too few for a binary STL "
+                    "header)",
+                    name, data.size()));
   }
   return read_binary_stl(data, name);
 }

@@ -3,13 +3,13 @@
 // are counted only when an error message needs one.
 #pragma once
 
+#include <fmt/format.h>
+
 #include <charconv>
 #include <cstdint>
 #include <cstring>
 #include <string>
 #include <string_view>
-
-#include <fmt/format.h>
 
 #include "isoremesh/errors.h"
 

@@ -4,6 +4,8 @@
 // that propagates face flips, vertex fans by union-find over face corners: O(n log n) overall.
 #include "isoremesh/validate.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <bit>
 #include <cmath>
@@ -13,8 +15,6 @@
 #include <string>
 #include <utility>
 #include <vector>
-
-#include <fmt/format.h>
 
 #include "isoremesh/errors.h"
 
@@ -69,7 +69,9 @@ struct EdgeUse {
 // Sorts a bucket by higher vertex; buckets hold about six uses, so insertion sort wins.
 void sort_bucket(EdgeUse* first, EdgeUse* last) {
   if (last - first > 32) {
-    std::sort(first, last, [](const EdgeUse& a, const EdgeUse& b) { return a.hi < b.hi || (a.hi == b.hi && a.corner < b.corner); });
+    std::sort(first, last, [](const EdgeUse& a, const EdgeUse& b) {
+      return a.hi < b.hi || (a.hi == b.hi && a.corner < b.corner);
+    });
     return;
   }
   for (EdgeUse* i = first + 1; i < last; ++i) {
@@ -104,13 +106,15 @@ class UnionFind {
 };
 
 // Hash set of referenced vertices by position, for the coincident-vertex warning.
-std::vector<std::pair<Index, Index>> coincident_vertices(const TriangleMesh& mesh, const std::vector<char>& used) {
+std::vector<std::pair<Index, Index>> coincident_vertices(const TriangleMesh& mesh,
+                                                         const std::vector<char>& used) {
   std::size_t capacity = 1024;
   while (capacity < 2 * mesh.num_vertices()) capacity *= 2;
   std::vector<Index> slots(capacity, kInvalidIndex);
   const auto key = [&](Index v) {
     const Vec3& p = mesh.positions[v];
-    return std::array<std::uint64_t, 3>{std::bit_cast<std::uint64_t>(p.x + 0.0), std::bit_cast<std::uint64_t>(p.y + 0.0),
+    return std::array<std::uint64_t, 3>{std::bit_cast<std::uint64_t>(p.x + 0.0),
+                                        std::bit_cast<std::uint64_t>(p.y + 0.0),
                                         std::bit_cast<std::uint64_t>(p.z + 0.0)};
   };
   std::vector<std::pair<Index, Index>> pairs;
@@ -146,7 +150,8 @@ ValidationReport validate_mesh(TriangleMesh& mesh, std::string_view name, const 
   if (nv >= kInvalidIndex) fail(name, fmt::format("too many vertices ({})", nv));
   for (const auto& [property, values] : mesh.vertex_properties) {
     if (values.size() != nv) {
-      fail(name, fmt::format("vertex property '{}' has {} values for {} vertices", property, values.size(), nv));
+      fail(name,
+           fmt::format("vertex property '{}' has {} values for {} vertices", property, values.size(), nv));
     }
   }
   {
@@ -158,7 +163,8 @@ ValidationReport validate_mesh(TriangleMesh& mesh, std::string_view name, const 
     if (!bad.empty()) {
       const Triangle& t = mesh.faces[bad[0]];
       const Index v = t[0] >= nv ? t[0] : (t[1] >= nv ? t[1] : t[2]);
-      std::string message = fmt::format("face {} has a vertex index {} out of range (mesh has {} vertices)", bad[0], v, nv);
+      std::string message =
+          fmt::format("face {} has a vertex index {} out of range (mesh has {} vertices)", bad[0], v, nv);
       if (bad.size() > 1) message += fmt::format("; faces with out-of-range indices: {}", list_some(bad));
       fail(name, message);
     }
@@ -178,8 +184,10 @@ ValidationReport validate_mesh(TriangleMesh& mesh, std::string_view name, const 
     if (!bad.empty()) {
       const Vec3& p = mesh.positions[bad[0]];
       const int axis = !std::isfinite(p.x) ? 0 : (!std::isfinite(p.y) ? 1 : 2);
-      std::string message = fmt::format("vertex {} has a non-finite coordinate ({} = {})", bad[0], "xyz"[axis], p[axis]);
-      if (bad.size() > 1) message += fmt::format("; vertices with non-finite coordinates: {}", list_some(bad));
+      std::string message =
+          fmt::format("vertex {} has a non-finite coordinate ({} = {})", bad[0], "xyz"[axis], p[axis]);
+      if (bad.size() > 1)
+        message += fmt::format("; vertices with non-finite coordinates: {}", list_some(bad));
       fail(name, message);
     }
   }
@@ -190,7 +198,8 @@ ValidationReport validate_mesh(TriangleMesh& mesh, std::string_view name, const 
     for (std::size_t f = 0; f < nf; ++f) {
       const Triangle& t = mesh.faces[f];
       const bool repeated = t[0] == t[1] || t[1] == t[2] || t[0] == t[2];
-      if (repeated || has_zero_area(mesh.positions[t[0]], mesh.positions[t[1]], mesh.positions[t[2]])) bad.push_back(f);
+      if (repeated || has_zero_area(mesh.positions[t[0]], mesh.positions[t[1]], mesh.positions[t[2]]))
+        bad.push_back(f);
     }
     if (!bad.empty()) {
       const Triangle& t = mesh.faces[bad[0]];
@@ -252,8 +261,9 @@ ValidationReport validate_mesh(TriangleMesh& mesh, std::string_view name, const 
           neighbour[ca] = cb / 3 | flag;
           neighbour[cb] = ca / 3 | flag;
           if (flag != 0 && inconsistent_edges++ == 0) {
-            first_inconsistent = fmt::format("edge ({}, {}) is used twice in the same direction by faces {} and {}",
-                                             a_forward ? lo : hi, a_forward ? hi : lo, ca / 3, cb / 3);
+            first_inconsistent =
+                fmt::format("edge ({}, {}) is used twice in the same direction by faces {} and {}",
+                            a_forward ? lo : hi, a_forward ? hi : lo, ca / 3, cb / 3);
           }
         } else if (j - i > 2) {
           // Rare: sort the faces by their third vertex to find duplicates among them.
@@ -263,7 +273,8 @@ ValidationReport validate_mesh(TriangleMesh& mesh, std::string_view name, const 
             return std::pair(third_vertex(x), x) < std::pair(third_vertex(y), y);
           });
           for (std::size_t u = 1; u < group.size(); ++u) {
-            if (third_vertex(group[u]) == third_vertex(group[u - 1])) duplicates.emplace_back(group[u - 1] / 3, group[u] / 3);
+            if (third_vertex(group[u]) == third_vertex(group[u - 1]))
+              duplicates.emplace_back(group[u - 1] / 3, group[u] / 3);
           }
           if (non_manifold_edges++ == 0) {
             std::vector<Index> faces;
@@ -283,14 +294,16 @@ ValidationReport validate_mesh(TriangleMesh& mesh, std::string_view name, const 
       }
       std::sort(duplicates.begin(), duplicates.end());
       duplicates.erase(std::unique(duplicates.begin(), duplicates.end()), duplicates.end());
-      std::string message = fmt::format("faces {} and {} are duplicates (both use vertices {})", duplicates[0].first,
-                                        duplicates[0].second, face_text(mesh.faces[duplicates[0].first]));
+      std::string message =
+          fmt::format("faces {} and {} are duplicates (both use vertices {})", duplicates[0].first,
+                      duplicates[0].second, face_text(mesh.faces[duplicates[0].first]));
       if (duplicates.size() > 1) message += fmt::format("; {} duplicate pairs in total", duplicates.size());
       fail(name, message);
     }
     if (non_manifold_edges > 0) {
       std::string message = first_non_manifold + " (non-manifold)";
-      if (non_manifold_edges > 1) message += fmt::format("; {} non-manifold edges in total", non_manifold_edges);
+      if (non_manifold_edges > 1)
+        message += fmt::format("; {} non-manifold edges in total", non_manifold_edges);
       fail(name, message);
     }
   }
@@ -366,16 +379,18 @@ ValidationReport validate_mesh(TriangleMesh& mesh, std::string_view name, const 
     }
     if (non_orientable > 0) {
       std::string message = fmt::format(
-          "the surface is not orientable (like a Moebius strip, no choice of face orientations is consistent; "
+          "the surface is not orientable (like a Moebius strip, no choice of face orientations is "
+          "consistent; "
           "the component containing face {})",
           first_non_orientable);
       if (non_orientable > 1) message += fmt::format("; {} non-orientable components", non_orientable);
       fail(name, message);
     }
     if (inconsistent_edges > 0) {
-      fail(name, fmt::format("{} (inconsistent orientation); {} such edges in total. The surface is orientable: "
-                             "flipping {} faces would make the orientation consistent",
-                             first_inconsistent, inconsistent_edges, flips_needed));
+      fail(name,
+           fmt::format("{} (inconsistent orientation); {} such edges in total. The surface is orientable: "
+                       "flipping {} faces would make the orientation consistent",
+                       first_inconsistent, inconsistent_edges, flips_needed));
     }
   }
 
@@ -384,10 +399,11 @@ ValidationReport validate_mesh(TriangleMesh& mesh, std::string_view name, const 
     const auto pairs = coincident_vertices(mesh, used);
     if (!pairs.empty()) {
       const Vec3& p = mesh.positions[pairs[0].first];
-      report.warnings.push_back(fmt::format(
-          "{}: {} vertices share their position with another vertex (e.g. vertices {} and {} at ({}, {}, {})); "
-          "if they are meant to be one vertex, the surface has a crack there",
-          name, pairs.size(), pairs[0].first, pairs[0].second, p.x, p.y, p.z));
+      report.warnings.push_back(
+          fmt::format("{}: {} vertices share their position with another vertex (e.g. vertices {} and {} at "
+                      "({}, {}, {})); "
+                      "if they are meant to be one vertex, the surface has a crack there",
+                      name, pairs.size(), pairs[0].first, pairs[0].second, p.x, p.y, p.z));
     }
   }
 
@@ -416,8 +432,8 @@ ValidationReport validate_mesh(TriangleMesh& mesh, std::string_view name, const 
         for (Index& v : t) v = new_index[v];
       }
       report.dropped_vertices = unused.size();
-      report.warnings.push_back(fmt::format("{}: dropped {} unreferenced vertices ({})", name, unused.size(),
-                                            list_some(unused)));
+      report.warnings.push_back(
+          fmt::format("{}: dropped {} unreferenced vertices ({})", name, unused.size(), list_some(unused)));
     }
   }
   return report;

@@ -24,10 +24,18 @@ struct GoodMesh {
 
 // V and F from MANIFEST.md.
 const GoodMesh kGood[] = {
-    {"horse.ply", 48485, 96966},       {"fandisk.obj", 6475, 12946},    {"igea.off", 8268, 16532},
-    {"igea_full_134k.ply", 134345, 268686}, {"mannequin.off", 11703, 23402}, {"nefertiti.obj", 49971, 99938},
-    {"nefertiti_x25_1.25M.ply", 1249227, 2498450}, {"fertility.off", 4494, 9000}, {"camelhead.off", 11381, 22704},
-    {"cylinder_open.off", 400, 720},   {"bones.off", 2154, 4204},       {"couplingdown.off", 1841, 3714},
+    {"horse.ply", 48485, 96966},
+    {"fandisk.obj", 6475, 12946},
+    {"igea.off", 8268, 16532},
+    {"igea_full_134k.ply", 134345, 268686},
+    {"mannequin.off", 11703, 23402},
+    {"nefertiti.obj", 49971, 99938},
+    {"nefertiti_x25_1.25M.ply", 1249227, 2498450},
+    {"fertility.off", 4494, 9000},
+    {"camelhead.off", 11381, 22704},
+    {"cylinder_open.off", 400, 720},
+    {"bones.off", 2154, 4204},
+    {"couplingdown.off", 1841, 3714},
     {"openscad_logo.off", 4052, 8120},
 };
 
@@ -61,7 +69,8 @@ TEST(Corpus, HorseKeepsItsNormalsAsVertexProperties) {
   // the faces around each vertex: the properties were read into the right vertices.
   std::vector<Vec3> face_normals(mesh.num_vertices());
   for (const Triangle& t : mesh.faces) {
-    const Vec3 n = cross(mesh.positions[t[1]] - mesh.positions[t[0]], mesh.positions[t[2]] - mesh.positions[t[0]]);
+    const Vec3 n =
+        cross(mesh.positions[t[1]] - mesh.positions[t[0]], mesh.positions[t[2]] - mesh.positions[t[0]]);
     for (const Index v : t) face_normals[v] += n;
   }
   std::size_t agreeing = 0;
@@ -88,15 +97,21 @@ const std::vector<BadMesh>& bad_meshes() {
       {"truncated.off", Expect::parse_error, {"face", "line ends after 2 of 3 vertex indices"}},
       {"nonmanifold_edge.off", Expect::invalid_input, {"edge (0, 1) is shared by 3 faces", "non-manifold"}},
       {"nonmanifold_vertex.off", Expect::invalid_input, {"vertex 0 is non-manifold", "2 separate fans"}},
-      {"non_manif_hole.ply", Expect::invalid_input, {"vertex 167 is non-manifold", "non-manifold vertices: 167, 214, 230, 246, 247"}},
+      {"non_manif_hole.ply",
+       Expect::invalid_input,
+       {"vertex 167 is non-manifold", "non-manifold vertices: 167, 214, 230, 246, 247"}},
       {"moebius.off", Expect::invalid_input, {"not orientable"}},
-      {"inconsistent_orientation.off", Expect::invalid_input, {"same direction", "inconsistent orientation", "flipping"}},
+      {"inconsistent_orientation.off",
+       Expect::invalid_input,
+       {"same direction", "inconsistent orientation", "flipping"}},
       {"degenerate_faces.off", Expect::invalid_input, {"face 5 (8, 1, 2) is degenerate (zero area)", "5, 8"}},
       {"degtri_sliding.off", Expect::invalid_input, {"degenerate (zero area)"}},
       {"duplicated_vertices_soup.off", Expect::valid, {"18 vertices share their position"}},
       {"duplicated_vertex_crack.off", Expect::valid, {"vertices 0 and 4"}},
       {"isolated_vertices.off", Expect::valid, {"dropped 3 unreferenced vertices (4, 5, 6)"}},
-      {"nan_coordinates.off", Expect::invalid_input, {"vertex 2 has a non-finite coordinate (y = nan)", "2, 4"}},
+      {"nan_coordinates.off",
+       Expect::invalid_input,
+       {"vertex 2 has a non-finite coordinate (y = nan)", "2, 4"}},
       {"bad_indices.off", Expect::parse_error, {"negative vertex index -1"}},
   };
   return list;
@@ -126,7 +141,8 @@ TEST(Corpus, BadMeshesFailClearly) {
     }
     EXPECT_EQ(got, bad.expect) << message;
     EXPECT_NE(message.find(bad.file), std::string::npos) << message;  // the file is named
-    for (const auto& f : bad.fragments) EXPECT_NE(message.find(f), std::string::npos) << message << "\nmissing: " << f;
+    for (const auto& f : bad.fragments)
+      EXPECT_NE(message.find(f), std::string::npos) << message << "\nmissing: " << f;
   }
 }
 
@@ -149,7 +165,8 @@ TEST(Corpus, IsolatedVerticesAreAnErrorWhenNotDropped) {
     validate_mesh(mesh, "isolated_vertices.off", {.drop_unreferenced_vertices = false});
     FAIL() << "no error";
   } catch (const InvalidInput& e) {
-    EXPECT_NE(std::string(e.what()).find("3 vertices are not used by any face: 4, 5, 6"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("3 vertices are not used by any face: 4, 5, 6"), std::string::npos)
+        << e.what();
   }
 }
 

@@ -34,20 +34,28 @@ std::vector<Sample> samples() {
     const char* name;
     WriteOptions options;
   };
-  const Variant variants[] = {{"a.ply", {}},          {"b.ply", {.single_precision = true}}, {"c.ply", {.ascii = true}},
-                              {"d.obj", {}},          {"e.off", {}},                         {"f.stl", {}},
+  const Variant variants[] = {{"a.ply", {}},
+                              {"b.ply", {.single_precision = true}},
+                              {"c.ply", {.ascii = true}},
+                              {"d.obj", {}},
+                              {"e.off", {}},
+                              {"f.stl", {}},
                               {"g.stl", {.ascii = true}}};
   std::vector<Sample> list;
   for (const Variant& v : variants) {
     write_mesh(dir / v.name, mesh, v.options);
     list.push_back({v.name, test::read_bytes(dir / v.name)});
   }
-  list.push_back({"h.off", "COFF\n# comment\n5 2 0\n0 0 0 1 0 0\n1 0 0 0 1 0\n1 1 0 0 0 1\n0 1 0 1 1 1\n"
-                           "0.5 2 0 0 0 0\n4 0 1 2 3 255 0 0\n3 2 4 3\n"});
-  list.push_back({"i.obj", "# c\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nf 1/1 2/1 3/1 4/1\nv 0.5 2 0\nf -2//1 -3//1 -1//1\n"});
-  std::string be = "ply\nformat binary_big_endian 1.0\nelement vertex 3\nproperty double x\nproperty double y\n"
-                   "property double z\nproperty ushort q\nelement face 1\nproperty list uchar uint vertex_index\n"
-                   "end_header\n";
+  list.push_back({"h.off",
+                  "COFF\n# comment\n5 2 0\n0 0 0 1 0 0\n1 0 0 0 1 0\n1 1 0 0 0 1\n0 1 0 1 1 1\n"
+                  "0.5 2 0 0 0 0\n4 0 1 2 3 255 0 0\n3 2 4 3\n"});
+  list.push_back({"i.obj",
+                  "# c\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nf 1/1 2/1 3/1 4/1\nv 0.5 2 0\nf -2//1 "
+                  "-3//1 -1//1\n"});
+  std::string be =
+      "ply\nformat binary_big_endian 1.0\nelement vertex 3\nproperty double x\nproperty double y\n"
+      "property double z\nproperty ushort q\nelement face 1\nproperty list uchar uint vertex_index\n"
+      "end_header\n";
   for (int v = 0; v < 3; ++v) {
     for (int k = 0; k < 3; ++k) {
       const double c = (v == k) ? 1.0 : 0.0;
@@ -116,10 +124,17 @@ TEST(Fuzz, RandomMutationsParseOrThrowAnIsoremeshError) {
       for (std::uint64_t e = 0; e < edits && !bytes.empty(); ++e) {
         const auto at = static_cast<std::size_t>(rng.below(bytes.size()));
         switch (rng.below(4)) {
-          case 0: bytes[at] = static_cast<char>(rng.below(256)); break;               // any byte
-          case 1: bytes[at] = alphabet[rng.below(sizeof(alphabet) - 1)]; break;      // plausible text
-          case 2: bytes.erase(at, 1 + rng.below(8)); break;                            // deletion
-          default: bytes.insert(at, std::string(1 + rng.below(3), alphabet[rng.below(10)]));  // more digits
+          case 0:
+            bytes[at] = static_cast<char>(rng.below(256));
+            break;  // any byte
+          case 1:
+            bytes[at] = alphabet[rng.below(sizeof(alphabet) - 1)];
+            break;  // plausible text
+          case 2:
+            bytes.erase(at, 1 + rng.below(8));
+            break;  // deletion
+          default:
+            bytes.insert(at, std::string(1 + rng.below(3), alphabet[rng.below(10)]));  // more digits
         }
       }
       std::string what;

@@ -39,7 +39,8 @@ class TempDir {
   //! Names of the entries in the folder.
   [[nodiscard]] std::vector<std::string> entries() const {
     std::vector<std::string> names;
-    for (const auto& e : std::filesystem::directory_iterator(path_)) names.push_back(e.path().filename().string());
+    for (const auto& e : std::filesystem::directory_iterator(path_))
+      names.push_back(e.path().filename().string());
     return names;
   }
 
@@ -87,7 +88,8 @@ inline TriangleMesh awkward_grid(int n, std::uint64_t seed) {
   for (int j = 0; j <= n; ++j) {
     for (int i = 0; i <= n; ++i) {
       const double jitter = rng.uniform() * 1e-3;
-      Vec3 p{i + jitter, j + rng.uniform() * 1e-3, rng.uniform() * std::pow(10.0, static_cast<double>(rng.below(40)) - 20)};
+      Vec3 p{i + jitter, j + rng.uniform() * 1e-3,
+             rng.uniform() * std::pow(10.0, static_cast<double>(rng.below(40)) - 20)};
       m.positions.push_back(p);
       density.push_back(std::bit_cast<double>((rng.next() >> 2) | 0x3000000000000000ULL));
     }

@@ -62,7 +62,7 @@ TEST(Obj, CornerSyntaxesRelativeIndicesAndIgnoredStatements) {
       "v 0 1 0\n"
       "f 1/1 3/2 4/1\n"
       "f 1//1 2//1 4//1 # trailing comment\n"
-      "f -4/-2/-1 -2/-1/-1 -1/-1/-1\n"   // relative: 1, 3, 4
+      "f -4/-2/-1 -2/-1/-1 -1/-1/-1\n"  // relative: 1, 3, 4
       "l 1 2\np 3\n"
       "  f\t2/1/1   3/1/1 -1/1/1  \n";
   const TriangleMesh m = parse(text);

@@ -79,7 +79,8 @@ TEST(Off, HeaderVariantsCommentsAndColours) {
   EXPECT_EQ(n.faces.at(0), (Triangle{0, 1, 2}));
   const TriangleMesh dim = parse("nOFF\n3\n3 1 0\n0 0 0\n1e0 0 0\n0 +1 0\n3 0 1 2\n");
   EXPECT_EQ(dim.positions[2], (Vec3{0, 1, 0}));
-  const TriangleMesh bare = parse("3 1\n0 0 0\n1 0 0\n0 1 0\n3 2 1 0");  // no keyword, no edge count, no final newline
+  const TriangleMesh bare =
+      parse("3 1\n0 0 0\n1 0 0\n0 1 0\n3 2 1 0");  // no keyword, no edge count, no final newline
   EXPECT_EQ(bare.faces.at(0), (Triangle{2, 1, 0}));
   const TriangleMesh empty = parse("OFF\n0 0 0\n");
   EXPECT_EQ(empty.num_vertices(), 0U);
@@ -110,19 +111,23 @@ TEST(Off, MalformedFilesNameTheLineAndElement) {
   expect_parse_error("XOFF\n", {"XOFF"});
   expect_parse_error("OFF\nthree 1 0\n", {"test.off:2:", "vertex count"});
   expect_parse_error("OFF\n3\n", {"face count"});
-  expect_parse_error("OFF\n3 1 0\n0 0 0\n1 0\n0 1 0\n3 0 1 2\n", {"test.off:4:", "vertex 1", "3 coordinates"});
+  expect_parse_error("OFF\n3 1 0\n0 0 0\n1 0\n0 1 0\n3 0 1 2\n",
+                     {"test.off:4:", "vertex 1", "3 coordinates"});
   expect_parse_error("OFF\n3 1 0\n0 0 0\n1 0 x\n0 1 0\n3 0 1 2\n", {"vertex 1"});
-  expect_parse_error("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 -1 2\n", {"test.off:6:", "negative vertex index -1"});
+  expect_parse_error("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 -1 2\n",
+                     {"test.off:6:", "negative vertex index -1"});
   expect_parse_error("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1\n", {"face 0", "line ends after 2 of 3"});
   expect_parse_error("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 99999999999\n", {"32-bit"});
   expect_parse_error("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n2 0 1\n", {"face 0 has 2 vertices"});
   expect_parse_error("OFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n", {"test.off:7:", "after 1 of 2 faces"});
-  expect_parse_error("OFF\n30 20 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n", {"test.off:2:", "header claims 30 vertices"});
+  expect_parse_error("OFF\n30 20 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
+                     {"test.off:2:", "header claims 30 vertices"});
   // Counts that fit the file size but are not there: truncation is reported, not a crash.
   expect_parse_error("OFF\n4 1 0\n0 0 0\n1 0 0\n" + std::string(40, ' '), {"after 2 of 4 vertices"});
   // Too few vertex lines: the first face line is read as a vertex, then the faces are missing.
   expect_parse_error("OFF\n4 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n", {"after 0 of 1 faces"});
-  expect_parse_error("OFF\n3 3 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n" + std::string(40, '\n'), {"after 1 of 3 faces"});
+  expect_parse_error("OFF\n3 3 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n" + std::string(40, '\n'),
+                     {"after 1 of 3 faces"});
   expect_parse_error("OFF\n353535235358 6 0\n0 0 0\n", {"353535235358", "truncated"});
   expect_parse_error("OFF\n3 1 0\n0 0 1e999\n1 0 0\n0 1 0\n3 0 1 2\n", {"out of the range"});
 }

@@ -1,14 +1,13 @@
 // PLY reading and writing: bit-exact double round trips (binary and ASCII), single precision,
 // big- and little-endian files with mixed property types built byte by byte, skipped elements
 // and properties, polygons, and malformed headers and data.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <bit>
 #include <cstdint>
 #include <cstring>
 #include <string>
-
-#include <fmt/format.h>
 
 #include "io/io_test_support.h"
 #include "isoremesh/errors.h"
@@ -122,7 +121,8 @@ TEST(Ply, QuadIsRejectedUnlessTriangulated) {
     EXPECT_NE(what.find("face 4 has 4 sides"), std::string::npos) << what;
     EXPECT_NE(what.find("triangulat"), std::string::npos) << what;
   }
-  const TriangleMesh m = read_mesh_from_memory(bytes, MeshFormat::ply, "quad.ply", {.triangulate_polygons = true});
+  const TriangleMesh m =
+      read_mesh_from_memory(bytes, MeshFormat::ply, "quad.ply", {.triangulate_polygons = true});
   expect_pyramid(m);  // the fan of (0 3 2 1) is exactly (0 3 2), (0 2 1)
 }
 
@@ -138,9 +138,10 @@ TEST(Ply, BinaryDoubleRoundTripIsBitExact) {
   EXPECT_TRUE(test::bit_identical(original.positions, back.positions));
   EXPECT_EQ(original.faces, back.faces);
   ASSERT_EQ(back.vertex_properties.count("density"), 1U);
-  EXPECT_EQ(std::memcmp(original.vertex_properties.at("density").data(), back.vertex_properties.at("density").data(),
-                        original.num_vertices() * sizeof(double)),
-            0);
+  EXPECT_EQ(
+      std::memcmp(original.vertex_properties.at("density").data(),
+                  back.vertex_properties.at("density").data(), original.num_vertices() * sizeof(double)),
+      0);
 }
 
 TEST(Ply, AsciiDoubleRoundTripIsBitExact) {
@@ -217,25 +218,31 @@ void expect_parse_error(const std::string& bytes, const std::vector<std::string>
 }
 
 TEST(Ply, MalformedFilesGiveParseErrorsNamingTheProblem) {
-  const std::string head = "ply\nformat binary_little_endian 1.0\nelement vertex 3\n"
-                           "property float x\nproperty float y\nproperty float z\n";
+  const std::string head =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 3\n"
+      "property float x\nproperty float y\nproperty float z\n";
   expect_parse_error("plyx\n", {"not a PLY file"});
   expect_parse_error("ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n", {"end_header"});
   expect_parse_error("ply\nelement vertex 0\nend_header\n", {"format"});
   expect_parse_error("ply\nformat binary_middle_endian 1.0\nend_header\n", {"binary_middle_endian"});
-  expect_parse_error("ply\nformat ascii 1.0\nelement vertex 1\nproperty float64x x\nend_header\n", {"float64x"});
-  expect_parse_error("ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nend_header\n0 0\n",
-                     {"x, y, z"});
+  expect_parse_error("ply\nformat ascii 1.0\nelement vertex 1\nproperty float64x x\nend_header\n",
+                     {"float64x"});
+  expect_parse_error(
+      "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nend_header\n0 0\n",
+      {"x, y, z"});
   expect_parse_error("ply\nformat ascii 1.0\nproperty float x\n", {"before any element"});
-  expect_parse_error(head + "element face 1\nproperty list uchar float vertex_indices\nend_header\n", {"integers"});
+  expect_parse_error(head + "element face 1\nproperty list uchar float vertex_indices\nend_header\n",
+                     {"integers"});
   expect_parse_error(head + "element face 1\nproperty int foo\nend_header\n", {"vertex_indices"});
   // Counts the data cannot hold are refused before anything is allocated.
-  expect_parse_error(head + "element face 1000000000000\nproperty list uchar int vertex_indices\nend_header\n" +
+  expect_parse_error(head +
+                         "element face 1000000000000\nproperty list uchar int vertex_indices\nend_header\n" +
                          std::string(36, '\0'),
                      {"1000000000000", "truncated"});
-  expect_parse_error("ply\nformat binary_little_endian 1.0\nelement vertex 4000000000000\nproperty float x\n"
-                     "property float y\nproperty float z\nend_header\n",
-                     {"4000000000000"});
+  expect_parse_error(
+      "ply\nformat binary_little_endian 1.0\nelement vertex 4000000000000\nproperty float x\n"
+      "property float y\nproperty float z\nend_header\n",
+      {"4000000000000"});
   // Truncated data.
   expect_parse_error(head + "element face 1\nproperty list uchar int vertex_indices\nend_header\n" +
                          std::string(36, '\0') + "\3" + std::string(4, '\0'),
@@ -245,15 +252,18 @@ TEST(Ply, MalformedFilesGiveParseErrorsNamingTheProblem) {
   for (const std::int32_t i : {0, -1, 2}) data.append(reinterpret_cast<const char*>(&i), 4);
   expect_parse_error(head + "element face 1\nproperty list uchar int vertex_indices\nend_header\n" + data,
                      {"negative vertex index -1"});
-  expect_parse_error("ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
-                     "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1\n",
-                     {"truncated"});
-  expect_parse_error("ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
-                     "end_header\n0 0 0\n1 zero 0\n0 1 0\n",
-                     {"bad.ply:9:", "vertex 1", "'y'"});
-  expect_parse_error("ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
-                     "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n2 0 1\n",
-                     {"face 0 has 2 vertices"});
+  expect_parse_error(
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+      "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1\n",
+      {"truncated"});
+  expect_parse_error(
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+      "end_header\n0 0 0\n1 zero 0\n0 1 0\n",
+      {"bad.ply:9:", "vertex 1", "'y'"});
+  expect_parse_error(
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+      "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n2 0 1\n",
+      {"face 0 has 2 vertices"});
 }
 
 TEST(Ply, VerticesOnlyAndUnknownElementsAreAccepted) {

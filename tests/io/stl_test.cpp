@@ -100,7 +100,7 @@ TEST(Stl, WeldsExactlyEqualPositionsOnly) {
   const float close = std::nextafter(1.0f, 2.0f);
   const std::string bytes = binary_stl({{{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}},
                                         {{{1, 0, 0}, {1, 1, 0}, {0, 1, 0}}},
-                                        {{{-0.0f, 0, 0}, {0, 1, 0}, {0, 0, 1}}},      // -0 welds with +0
+                                        {{{-0.0f, 0, 0}, {0, 1, 0}, {0, 0, 1}}},   // -0 welds with +0
                                         {{{close, 0, 0}, {1, 1, 0}, {1, 0, 1}}}},  // 1 ulp away: no weld
                                        "solid but really binary");
   const TriangleMesh m = read_mesh_from_memory(bytes, MeshFormat::stl, "weld.stl");
@@ -125,7 +125,8 @@ TEST(Stl, AsciiWithSeveralSolidsUppercaseAndPolygons) {
   } catch (const ParseError& e) {
     EXPECT_NE(std::string(e.what()).find("face 1 has 4 sides"), std::string::npos) << e.what();
   }
-  const TriangleMesh m = read_mesh_from_memory(text, MeshFormat::stl, "poly.stl", {.triangulate_polygons = true});
+  const TriangleMesh m =
+      read_mesh_from_memory(text, MeshFormat::stl, "poly.stl", {.triangulate_polygons = true});
   ASSERT_EQ(m.num_faces(), 3U);
   EXPECT_EQ(m.num_vertices(), 5U);
   EXPECT_EQ(m.positions[m.faces[2][2]], (Vec3{-1, 0.5, 0}));
@@ -142,18 +143,23 @@ void expect_parse_error(const std::string& bytes, const std::string& fragment) {
 }
 
 TEST(Stl, MalformedFiles) {
-  std::string binary = binary_stl({{{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}}, {{{1, 0, 0}, {1, 1, 0}, {0, 1, 0}}}}, "");
+  std::string binary =
+      binary_stl({{{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}}, {{{1, 0, 0}, {1, 1, 0}, {0, 1, 0}}}}, "");
   expect_parse_error(binary.substr(0, binary.size() - 1), "truncated");
   expect_parse_error(std::string(83, 'x'), "not an STL file");
-  expect_parse_error("solid a\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0\nendloop\nendfacet\nendsolid\n",
-                     "bad.stl:5:");
-  expect_parse_error("solid a\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\n",
-                     "endfacet");
-  expect_parse_error("solid a\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nendloop\nendfacet\nendsolid\n",
-                     "facet 0 has 2 vertices");
-  expect_parse_error("solid a\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\n"
-                     "endfacet\n",
-                     "no 'endsolid'");
+  expect_parse_error(
+      "solid a\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0\nendloop\nendfacet\nendsolid\n",
+      "bad.stl:5:");
+  expect_parse_error(
+      "solid a\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\n",
+      "endfacet");
+  expect_parse_error(
+      "solid a\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nendloop\nendfacet\nendsolid\n",
+      "facet 0 has 2 vertices");
+  expect_parse_error(
+      "solid a\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\n"
+      "endfacet\n",
+      "no 'endsolid'");
 }
 
 }  // namespace

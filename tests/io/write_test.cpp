@@ -2,7 +2,6 @@
 // behind and the target is untouched when a write fails: missing folder, invalid mesh, the file
 // size limit hit mid-write, a rename onto a folder), and file-level read errors.
 #include <gtest/gtest.h>
-
 #include <sys/resource.h>
 
 #include <csignal>
@@ -44,7 +43,8 @@ TEST(Write, EveryFormatRoundTripsThroughDisk) {
     // STL welding numbers vertices by first use; the corners must still be the same points
     // (small integers: exact in floats).
     for (std::size_t f = 0; f < back.num_faces(); ++f) {
-      for (int k = 0; k < 3; ++k) EXPECT_EQ(back.positions[back.faces[f][k]], original.positions[original.faces[f][k]]);
+      for (int k = 0; k < 3; ++k)
+        EXPECT_EQ(back.positions[back.faces[f][k]], original.positions[original.faces[f][k]]);
     }
   }
   for (const std::string& entry : dir.entries()) EXPECT_EQ(entry.find(".tmp"), std::string::npos) << entry;
@@ -81,7 +81,8 @@ TEST(Write, InvalidMeshLeavesTheTargetUntouched) {
       write_mesh(dir / name, bad);
       ADD_FAILURE() << "no error";
     } catch (const InvalidInput& e) {
-      EXPECT_NE(std::string(e.what()).find("face 3 has a vertex index 8 out of range"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("face 3 has a vertex index 8 out of range"), std::string::npos)
+          << e.what();
     }
   }
   EXPECT_EQ(test::read_bytes(dir / "m.obj"), "precious");

@@ -1,6 +1,8 @@
 // validate_mesh(): each problem class on a small procedural mesh with a known answer (the
 // message names the mesh and the element), valid meshes of several topologies pass, and
 // unreferenced vertices are dropped with faces and vertex properties remapped.
+#include "isoremesh/validate.h"
+
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -10,7 +12,6 @@
 #include <vector>
 
 #include "isoremesh/errors.h"
-#include "isoremesh/validate.h"
 
 namespace isoremesh {
 namespace {
@@ -103,7 +104,8 @@ void expect_problem(const TriangleMesh& mesh, const std::vector<std::string>& fr
   const std::string message = problem(mesh);
   ASSERT_FALSE(message.empty()) << "the mesh validated";
   EXPECT_EQ(message.rfind("mesh.off: ", 0), 0U) << message;
-  for (const auto& f : fragments) EXPECT_NE(message.find(f), std::string::npos) << message << "\nmissing: " << f;
+  for (const auto& f : fragments)
+    EXPECT_NE(message.find(f), std::string::npos) << message << "\nmissing: " << f;
 }
 
 TEST(Validate, ValidMeshesOfSeveralTopologiesPass) {
@@ -190,7 +192,8 @@ TEST(Validate, ThinButRealSliversPass) {
       const double angle = 1e-4 * std::numbers::pi / 180.0;
       TriangleMesh sliver;
       const Vec3 o{offset, -offset, offset};
-      sliver.positions = {o, o + scale * Vec3{1, 0, 0}, o + scale * Vec3{std::cos(angle), std::sin(angle), 0}};
+      sliver.positions = {o, o + scale * Vec3{1, 0, 0},
+                          o + scale * Vec3{std::cos(angle), std::sin(angle), 0}};
       sliver.faces = {{0, 1, 2}};
       EXPECT_EQ(problem(sliver), "") << "scale " << scale << " offset " << offset;
     }
@@ -219,7 +222,8 @@ TEST(Validate, NonManifoldVertex) {
   bowtie.positions.push_back({-1, 0, 0});
   bowtie.positions.push_back({0, -1, 0});
   bowtie.positions.push_back({0, 0, -1});
-  for (const Triangle& t : std::vector<Triangle>{{0, 5, 4}, {0, 4, 6}, {4, 5, 6}, {5, 0, 6}}) bowtie.faces.push_back(t);
+  for (const Triangle& t : std::vector<Triangle>{{0, 5, 4}, {0, 4, 6}, {4, 5, 6}, {5, 0, 6}})
+    bowtie.faces.push_back(t);
   expect_problem(bowtie, {"vertex 0 is non-manifold (its faces form 2 separate fans)"});
 
   // Open version: two triangles touching at a corner, and a fan of 3 wedges at one vertex.
@@ -264,14 +268,16 @@ TEST(Validate, UnreferencedVerticesAreDroppedAndRemapped) {
   spread.vertex_properties["density"] = density;
 
   TriangleMesh strict = spread;
-  EXPECT_NE(problem(strict, {.drop_unreferenced_vertices = false}).find("6 vertices are not used by any face: 0, 2, 4, 6, 8, ... (6 in total)"),
+  EXPECT_NE(problem(strict, {.drop_unreferenced_vertices = false})
+                .find("6 vertices are not used by any face: 0, 2, 4, 6, 8, ... (6 in total)"),
             std::string::npos)
       << problem(strict, {.drop_unreferenced_vertices = false});
 
   const ValidationReport report = validate_mesh(spread, "spread.obj");
   EXPECT_EQ(report.dropped_vertices, 6U);
   ASSERT_EQ(report.warnings.size(), 1U);
-  EXPECT_NE(report.warnings[0].find("spread.obj: dropped 6 unreferenced vertices (0, 2, 4, 6, 8, ..."), std::string::npos)
+  EXPECT_NE(report.warnings[0].find("spread.obj: dropped 6 unreferenced vertices (0, 2, 4, 6, 8, ..."),
+            std::string::npos)
       << report.warnings[0];
   EXPECT_EQ(spread.positions, m.positions);
   EXPECT_EQ(spread.faces, m.faces);
