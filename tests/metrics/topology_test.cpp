@@ -289,13 +289,12 @@ TEST(Topology, SharedCorpusAgreesWithManifest) {
   EXPECT_EQ(isolated.unreferenced_vertices, 3U);
 }
 
-TEST(Topology, LargeTorusIsFast) {
+TEST(Topology, LargeTorus) {
   const TriangleMesh t = test::torus(3.0, 1.0, 500, 400);  // 400k faces
-  const auto start = std::chrono::steady_clock::now();
   const Topology topo = compute_topology(t);
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   EXPECT_EQ(topo.genus, 1);
-  EXPECT_LT(seconds, 2.0);
+  EXPECT_EQ(topo.faces, 400000u);
+  EXPECT_EQ(topo.boundary_loops, 0u);
 }
 
 }  // namespace
