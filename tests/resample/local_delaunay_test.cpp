@@ -219,7 +219,8 @@ TEST(LocalDelaunay, SkinnyTriangleWithThousandsOfSamplesIsFastAndValid) {
   EXPECT_LT(steps_per_candidate, 200.0);
   RecordProperty("seconds", std::to_string(seconds));
   RecordProperty("walk_steps_per_candidate", std::to_string(steps_per_candidate));
-  EXPECT_LT(seconds, 1.0);
+  // Time is recorded, not asserted: speed targets are checked by bench/ (timed unit tests
+  // fail on busy machines). The walk-step count above is the machine-independent check.
 }
 
 TEST(LocalDelaunay, EdgePointsSplitTheBoundary) {

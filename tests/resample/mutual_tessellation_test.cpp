@@ -220,7 +220,7 @@ TEST(MutualTessellationPerformance, Horse) {
   std::printf("horse: %u faces, S = 6000: %.4f s, %zu triangles\n", R.num_faces(), seconds,
               mt.triangles.size());
   check_soup(R, mt, 6000);
-  EXPECT_LT(seconds, 0.5);  // generous: shared 2-core machine
+  // Time is recorded, not asserted: speed targets are checked by bench/.
 }
 
 // The 2.5M-face stand-in for a large scan; disabled by default (reading 47 MB): run with
@@ -240,7 +240,7 @@ TEST(MutualTessellationPerformance, DISABLED_Nefertiti2500kFaces) {
   EXPECT_EQ(soup.euler(), test::reference_topology(R).euler());
   EXPECT_EQ(soup.repeated_directed_edges, 0u);
   EXPECT_EQ(mt.new_points.size(), 416'000u);
-  EXPECT_LT(seconds, 3.0);
+  // Time is recorded, not asserted: speed targets are checked by bench/.
 }
 
 }  // namespace
