@@ -4,13 +4,13 @@
 // (1.5M vertices, 3M faces, full-precision doubles) is generated. The shared Nefertiti mesh
 // (1.25M vertices) is measured too when present.
 #include <fmt/format.h>
-#include <time.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <functional>
 #include <string>

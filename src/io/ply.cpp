@@ -154,10 +154,10 @@ Header parse_header(TextScanner& s) {
 
 // ---- binary values ---------------------------------------------------------------------------
 
-template <bool kSwap, class T>
+template <bool Swap, class T>
 T load(const char* p) {
   T value;
-  if constexpr (kSwap && sizeof(T) > 1) {
+  if constexpr (Swap && sizeof(T) > 1) {
     using Bits = std::conditional_t<sizeof(T) == 2, std::uint16_t,
                                     std::conditional_t<sizeof(T) == 4, std::uint32_t, std::uint64_t>>;
     Bits bits;
@@ -176,44 +176,44 @@ T load(const char* p) {
   return value;
 }
 
-template <bool kSwap>
+template <bool Swap>
 double load_double(const char* p, Type t) {
   switch (t) {
     case Type::i8:
-      return load<kSwap, std::int8_t>(p);
+      return load<Swap, std::int8_t>(p);
     case Type::u8:
-      return load<kSwap, std::uint8_t>(p);
+      return load<Swap, std::uint8_t>(p);
     case Type::i16:
-      return load<kSwap, std::int16_t>(p);
+      return load<Swap, std::int16_t>(p);
     case Type::u16:
-      return load<kSwap, std::uint16_t>(p);
+      return load<Swap, std::uint16_t>(p);
     case Type::i32:
-      return load<kSwap, std::int32_t>(p);
+      return load<Swap, std::int32_t>(p);
     case Type::u32:
-      return load<kSwap, std::uint32_t>(p);
+      return load<Swap, std::uint32_t>(p);
     case Type::f32:
-      return static_cast<double>(load<kSwap, float>(p));
+      return static_cast<double>(load<Swap, float>(p));
     case Type::f64:
-      return load<kSwap, double>(p);
+      return load<Swap, double>(p);
   }
   return 0.0;
 }
 
-template <bool kSwap>
+template <bool Swap>
 std::int64_t load_int(const char* p, Type t) {
   switch (t) {
     case Type::i8:
-      return load<kSwap, std::int8_t>(p);
+      return load<Swap, std::int8_t>(p);
     case Type::u8:
-      return load<kSwap, std::uint8_t>(p);
+      return load<Swap, std::uint8_t>(p);
     case Type::i16:
-      return load<kSwap, std::int16_t>(p);
+      return load<Swap, std::int16_t>(p);
     case Type::u16:
-      return load<kSwap, std::uint16_t>(p);
+      return load<Swap, std::uint16_t>(p);
     case Type::i32:
-      return load<kSwap, std::int32_t>(p);
+      return load<Swap, std::int32_t>(p);
     case Type::u32:
-      return load<kSwap, std::uint32_t>(p);
+      return load<Swap, std::uint32_t>(p);
     case Type::f32:
     case Type::f64:
       break;  // rejected by the header checks
@@ -392,7 +392,7 @@ class PlyReader {
     add_polygon(mesh_.faces, indices_.data(), indices_.size());
   }
 
-  template <bool kSwap>
+  template <bool Swap>
   void read_binary(const Element& element) {
     if (element.properties.empty()) return;
     const bool is_vertex = element.name == "vertex";
@@ -408,7 +408,7 @@ class PlyReader {
           const std::size_t bytes = size_of(property.type);
           if (bytes > size - pos_) fail_data(element, item, "the file ends inside this element (truncated)");
           if (is_vertex)
-            store_vertex_value(property.target, load_double<kSwap>(base + pos_, property.type), position,
+            store_vertex_value(property.target, load_double<Swap>(base + pos_, property.type), position,
                                columns);
           pos_ += bytes;
           continue;
@@ -416,7 +416,7 @@ class PlyReader {
         const std::size_t count_bytes = size_of(property.count_type);
         if (count_bytes > size - pos_)
           fail_data(element, item, "the file ends inside this element (truncated)");
-        const std::int64_t n = load_int<kSwap>(base + pos_, property.count_type);
+        const std::int64_t n = load_int<Swap>(base + pos_, property.count_type);
         if (n < 0) fail_data(element, item, fmt::format("negative list length {}", n));
         pos_ += count_bytes;
         const std::size_t value_bytes = size_of(property.type);
@@ -426,7 +426,7 @@ class PlyReader {
         if (is_face && property.target == 0) {
           corners_.clear();
           for (std::int64_t k = 0; k < n; ++k) {
-            corners_.push_back(load_int<kSwap>(base + pos_, property.type));
+            corners_.push_back(load_int<Swap>(base + pos_, property.type));
             pos_ += value_bytes;
           }
           add_face(item, [&](const std::string& message) {

@@ -5,6 +5,7 @@
 // merged or dropped.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <bit>
 #include <cstdint>
 #include <cstring>
@@ -252,7 +253,8 @@ void write_stl(AtomicOutputFile& out, const TriangleMesh& mesh, const WriteOptio
   }
   if (mesh.num_faces() > 0xffffffffU) throw InvalidInput("too many faces for a binary STL file");
   char header[80] = {};
-  std::memcpy(header, "binary STL written by isoremesh", 31);
+  const std::string_view text = "binary STL written by isoremesh";  // not "solid...": not ASCII
+  std::copy(text.begin(), text.end(), header);
   out.write(header, 80);
   auto count = static_cast<std::uint32_t>(mesh.num_faces());
   if constexpr (std::endian::native == std::endian::big) count = __builtin_bswap32(count);
