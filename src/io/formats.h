@@ -33,8 +33,8 @@ inline constexpr std::uint64_t kMaxVertices = kInvalidIndex - 1;
 //! Why a polygon with more than three sides was refused.
 inline std::string polygon_rejected_message(std::size_t face, std::size_t sides) {
   return fmt::format(
-      "face {} has {} sides, but only triangles are supported (enable polygon triangulation, "
-      "ReadOptions::triangulate_polygons, to fan-triangulate polygons)",
+      "face {} has {} sides, but only triangles are supported (fan-triangulate polygons with "
+      "--triangulate, or ReadOptions::triangulate_polygons in the library)",
       face, sides);
 }
 
