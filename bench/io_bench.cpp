@@ -118,10 +118,11 @@ void bench_mesh(const std::string& title, const TriangleMesh& mesh, const std::f
 }  // namespace
 
 int main(int argc, char** argv) {
+  const int runs = argc > 2 ? std::max(1, std::atoi(argv[2])) : 5;
+  const auto folder =
+      std::filesystem::temp_directory_path() / fmt::format("isoremesh-io-bench-{}", ::getpid());
+  int status = 0;
   try {
-    const int runs = argc > 2 ? std::max(1, std::atoi(argv[2])) : 5;
-    const auto folder =
-        std::filesystem::temp_directory_path() / fmt::format("isoremesh-io-bench-{}", ::getpid());
     std::filesystem::create_directories(folder);
     fmt::print("## Mesh I/O (median of {} runs)\n", runs);
     if (argc > 1 && std::string(argv[1]) != "-") {
@@ -134,10 +135,11 @@ int main(int argc, char** argv) {
         bench_mesh("nefertiti_x25_1.25M.ply", isoremesh::read_mesh(nefertiti), folder, runs);
       }
     }
-    std::filesystem::remove_all(folder);
   } catch (const isoremesh::Error& e) {
     fmt::print(stderr, "error: {}\n", e.what());
-    return 1;
+    status = 1;
   }
-  return 0;
+  std::error_code ignored;
+  std::filesystem::remove_all(folder, ignored);
+  return status;
 }
