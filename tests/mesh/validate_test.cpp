@@ -295,14 +295,12 @@ TEST(Validate, CoincidentVerticesGiveAWarning) {
   EXPECT_NE(report.warnings[0].find("vertices 0 and 4"), std::string::npos) << report.warnings[0];
 }
 
-TEST(Validate, LargeMeshIsFast) {
-  // 2M faces: a check of the O(n log n) claim with a generous bound (under 1 s expected; a
-  // quadratic pass would take hours).
+TEST(Validate, LargeMesh) {
+  // 2M faces validate (their speed is measured by bench/io_bench, not asserted here).
   TriangleMesh big = torus(1000, 1000);
-  const auto start = std::chrono::steady_clock::now();
-  validate_mesh(big, "torus");
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  EXPECT_LT(seconds, 10.0);
+  const ValidationReport report = validate_mesh(big, "torus");
+  EXPECT_TRUE(report.warnings.empty());
+  EXPECT_EQ(big.faces.size(), 2000000U);
 }
 
 }  // namespace
