@@ -1,24 +1,24 @@
 // Lloyd relaxation towards a weighted CVT on the reference surface (paper §5 after [SAG03];
-// ALGORITHM.md §9), relocating each vertex onto R (§10) with Jacobi double buffering so that
-// the vertices run in parallel (§13) and the result does not depend on the thread count.
+// ALGORITHM.md §9), relocating each vertex onto R (§10). Parallel (§13) either as Jacobi double
+// buffering or as Gauss–Seidel over colour classes of a vertex colouring; both give results that
+// do not depend on the thread count, because no task reads what another task of the same pass
+// writes and every sum is taken over fixed chunks in a fixed order.
 #include "relax/lloyd.h"
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <optional>
+#include <span>
 #include <string>
 
 #include <fmt/format.h>
-#include <tbb/blocked_range.h>
-#include <tbb/info.h>
-#include <tbb/parallel_for.h>
-#include <tbb/partitioner.h>
-#include <tbb/task_arena.h>
 
 #include "isoremesh/errors.h"
-#include "mesh/delaunay_flips.h"
+#include "relax/delaunay_pass.h"
 #include "relax/ring_flattening.h"
 #include "relax/voronoi_cell.h"
+#include "relax/worker_pool.h"
 
 namespace isoremesh {
 
@@ -27,23 +27,30 @@ namespace {
 using relaxation::CellStatus;
 using relaxation::CellWorkspace;
 using relaxation::FlatRing;
+using relaxation::WorkerPool;
 
-// Consecutive vertices (spatially coherent in first-appearance order) per parallel task.
-constexpr std::size_t kChunk = 512;
+// Vertices per task. Fixed (not derived from the thread count): the per-chunk partial sums are
+// added in chunk order, so the statistics are the same for any number of threads.
+constexpr std::size_t kChunk = 64;
 // Centroids closer than this fraction of the mean spoke length are not worth a relocation.
 constexpr double kStationary = 1e-6;
 // A triangle "agrees" with R when its normal has a clearly positive component along the
 // reference normals: dot(N, n_ref) > kAgree · (longest edge)² · |n_ref|.
 constexpr double kAgree = 1e-10;
+constexpr std::uint16_t kNoColor = 0xFFFF;
 
-enum class Outcome : std::uint8_t { fixed, moved, skipped, stationary };
+enum class Outcome : std::uint8_t { fixed, moved, skipped, stationary, folded };
 
+// Written without square roots: dot > 0 and dot² > kAgree² · l2² · |n_ref|².
 bool agrees_with_reference(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& reference_normal) {
-  const Vec3 n = cross(b - a, c - a);
-  const double l2 = std::max({squared_norm(b - a), squared_norm(c - b), squared_norm(a - c)});
-  const double rn = norm(reference_normal);
-  if (!(l2 > 0.0) || !(rn > 0.0)) return false;
-  return dot(n, reference_normal) > kAgree * l2 * rn;
+  const Vec3 ab = b - a, ac = c - a;
+  const double d = dot(cross(ab, ac), reference_normal);
+  if (!(d > 0.0)) return false;
+  const Vec3 bc = c - b;
+  const double l2 = std::max({squared_norm(ab), squared_norm(bc), squared_norm(ac)});
+  const double rn2 = squared_norm(reference_normal);
+  if (!(l2 > 0.0) || !(rn2 > 0.0)) return false;
+  return d * d > (kAgree * kAgree) * (l2 * l2) * rn2;
 }
 
 struct Workspace {
@@ -55,88 +62,124 @@ struct Workspace {
   CellWorkspace cell;
 };
 
-// Everything one Lloyd pass reads (iteration k) and writes (iteration k+1, own slot only).
-struct Pass {
-  const EvolvingMesh& e;
+struct Proposal {
+  SurfacePoint ref;
+  Vec3 position;
+  double step = 0.0;  // |v*| / mean spoke length
+  bool barrier = false;
+};
+
+// Per-chunk counters of one pass, summed in chunk order.
+struct ChunkStats {
+  std::size_t moved = 0;
+  std::size_t skipped = 0;
+  std::size_t folded = 0;
+  std::size_t barrier = 0;
+  double step_sum = 0.0;
+
+  void count(Outcome o, const Proposal& p) {
+    if (p.barrier) ++barrier;
+    switch (o) {
+      case Outcome::moved:
+        ++moved;
+        step_sum += p.step;
+        break;
+      case Outcome::folded:
+        ++folded;
+        ++skipped;
+        break;
+      case Outcome::skipped:
+        ++skipped;
+        break;
+      case Outcome::fixed:
+      case Outcome::stationary:
+        break;
+    }
+  }
+};
+
+// One vertex's Lloyd step: flattened ring, (constrained, weighted) Voronoi cell, centroid,
+// relocation on R and the fold guard against the neighbours' current positions.
+struct Kernel {
+  const HalfedgeMesh& m;
   const ReferenceMesh& r;
   const relaxation::Relocator& relocator;
-  const std::vector<std::uint8_t>& free;
-  const std::vector<double>& rho;
-  std::vector<SurfacePoint>& next_refs;
-  std::vector<Vec3>& next_positions;
-  std::vector<Outcome>& outcome;
-  std::vector<std::uint8_t>& hit_barrier;
-  std::vector<double>& step_ratio;
+  const std::vector<double>* rho;  // per vertex; null for constant density
+  double omega;
+  bool fallback;
 
   [[nodiscard]] Vec3 reference_normal(const SurfacePoint& a, const SurfacePoint& b, const SurfacePoint& c) const {
     return r.face_normals[a.face] + r.face_normals[b.face] + r.face_normals[c.face];
   }
 
-  void run_vertex(Index v, Workspace& w) const {
-    next_refs[v] = e.refs[v];
-    next_positions[v] = e.positions[v];
-    hit_barrier[v] = 0;
-    step_ratio[v] = 0.0;
-    if (!free[v]) {
-      outcome[v] = Outcome::fixed;
-      return;
-    }
-    outcome[v] = Outcome::skipped;
-    const HalfedgeMesh& m = e.mesh;
+  Outcome propose(Index v, const SurfacePoint* refs, const Vec3* positions, Workspace& w, Proposal& out) const {
     w.ring.clear();
     w.ring_positions.clear();
     w.rho_ring.clear();
     w.clip.clear();
-    m.for_each_outgoing(v, [&](Index h) {
+    bool any_clip = false;
+    const Index start = m.halfedge(v);
+    Index h = start;
+    do {
       const Index u = m.to_vertex(h);
       w.ring.push_back(u);
-      w.ring_positions.push_back(e.positions[u]);
-      w.rho_ring.push_back(rho[u]);
+      w.ring_positions.push_back(positions[u]);
+      if (rho) w.rho_ring.push_back((*rho)[u]);
       // The link edge w_i -> w_{i+1} of the fan triangle (v, w_i, w_{i+1}).
       const Index link = m.next(h);
-      w.clip.push_back(m.is_feature_edge(link) || m.is_boundary_edge(link) ? 1 : 0);
-    });
-    const Vec3 x = e.positions[v];
-    if (!relaxation::flatten_ring(x, w.ring_positions, w.flat)) return;
-    const auto cell = relaxation::weighted_cell_centroid(w.flat, rho[v], w.rho_ring, w.clip, w.cell);
-    if (cell.status != CellStatus::ok) return;
+      const bool clip = m.is_feature_edge(link) || m.is_boundary_edge(link);
+      w.clip.push_back(clip ? 1 : 0);
+      any_clip = any_clip || clip;
+      h = m.ccw_rotated(h);
+    } while (h != start);
+    const Vec3 x = positions[v];
+    if (!relaxation::flatten_ring(x, w.ring_positions, w.flat)) return Outcome::skipped;
+    const auto cell = relaxation::weighted_cell_centroid(
+        w.flat, rho ? (*rho)[v] : 1.0, rho ? std::span<const double>(w.rho_ring) : std::span<const double>(),
+        any_clip ? std::span<const std::uint8_t>(w.clip) : std::span<const std::uint8_t>(), w.cell);
+    relaxation::Vec2 centroid = cell.centroid;
+    if (cell.status != CellStatus::ok) {
+      // No usable Voronoi cell (the ring is far from Delaunay, e.g. where R bends sharply at the
+      // scale of the ring): move towards the centroid of the flattened ring polygon instead, so
+      // that the vertex is not stuck in a bad configuration.
+      if (!fallback) return Outcome::skipped;
+      const auto ring_centroid = relaxation::fan_centroid(w.flat.q);
+      if (ring_centroid.status != CellStatus::ok) return Outcome::skipped;
+      centroid = ring_centroid.centroid;
+    }
     double mean_radius = 0.0;
     for (double rr : w.flat.radius) mean_radius += rr;
     mean_radius /= static_cast<double>(w.flat.radius.size());
-    if (relaxation::norm(cell.centroid) < kStationary * mean_radius) {
-      outcome[v] = Outcome::stationary;
-      return;
-    }
-    const auto loc = relaxation::locate_in_fan(w.flat, cell.centroid);
+    const relaxation::Vec2 target = omega * centroid;
+    if (relaxation::norm(target) < kStationary * mean_radius) return Outcome::stationary;
+    const auto loc = relaxation::locate_in_fan(w.flat, target);
     const int n = w.flat.size();
     const Index wj = w.ring[static_cast<std::size_t>(loc.sector)];
-    const Index wk = w.ring[static_cast<std::size_t>((loc.sector + 1) % n)];
+    const Index wk = w.ring[static_cast<std::size_t>(loc.sector + 1 < n ? loc.sector + 1 : 0)];
     relaxation::RelocationRequest request;
-    request.refs = {e.refs[v], e.refs[wj], e.refs[wk]};
-    request.positions = {x, e.positions[wj], e.positions[wk]};
+    request.refs = {refs[v], refs[wj], refs[wk]};
+    request.positions = {x, positions[wj], positions[wk]};
     request.beta = loc.beta;
     request.planar_length = relaxation::norm(loc.target);
     const relaxation::Relocation moved = relocator.relocate(request);
-    hit_barrier[v] = moved.hit_barrier ? 1 : 0;
-    if (moved.status != relaxation::RelocationStatus::moved) return;
+    out.barrier = moved.hit_barrier;
+    if (moved.status != relaxation::RelocationStatus::moved) return Outcome::skipped;
     const Vec3 y = r.point(moved.point);
-    if (!is_finite(y)) return;
-    // No fold against the neighbours' current positions (the global pass below also checks
-    // the neighbours' new positions).
-    for (std::size_t i = 0; i < w.ring.size(); ++i) {
+    if (!is_finite(y)) return Outcome::skipped;
+    // No triangle of the fan that agreed with R may stop agreeing.
+    const std::size_t ring_size = w.ring.size();
+    for (std::size_t i = 0; i < ring_size; ++i) {
       const Index a = w.ring[i];
-      const Index b = w.ring[(i + 1) % w.ring.size()];
-      const bool before = agrees_with_reference(x, e.positions[a], e.positions[b],
-                                                reference_normal(e.refs[v], e.refs[a], e.refs[b]));
-      if (!before) continue;
-      if (!agrees_with_reference(y, e.positions[a], e.positions[b],
-                                 reference_normal(moved.point, e.refs[a], e.refs[b])))
-        return;
+      const Index b = w.ring[i + 1 < ring_size ? i + 1 : 0];
+      if (agrees_with_reference(y, positions[a], positions[b], reference_normal(moved.point, refs[a], refs[b])))
+        continue;
+      if (agrees_with_reference(x, positions[a], positions[b], reference_normal(refs[v], refs[a], refs[b])))
+        return Outcome::folded;
     }
-    next_refs[v] = moved.point;
-    next_positions[v] = y;
-    outcome[v] = Outcome::moved;
-    step_ratio[v] = request.planar_length / mean_radius;
+    out.ref = moved.point;
+    out.position = y;
+    out.step = request.planar_length / mean_radius;
+    return Outcome::moved;
   }
 };
 
@@ -145,6 +188,8 @@ void validate(const EvolvingMesh& e, const ReferenceMesh& r, const RelaxOptions&
   if (o.threads < 0) throw InvalidOptions(fmt::format("relax: threads must be >= 0 (got {})", o.threads));
   if (!std::isfinite(o.density_exponent))
     throw InvalidOptions("relax: density exponent must be finite");
+  if (!(o.over_relaxation > 0.0 && o.over_relaxation < 2.0))
+    throw InvalidOptions(fmt::format("relax: over-relaxation must lie in (0, 2) (got {})", o.over_relaxation));
   const Index nv = e.mesh.vertices_size();
   if (e.refs.size() != nv || e.positions.size() != nv || e.flags.size() != nv)
     throw InvalidInput(fmt::format("relax: evolving mesh has {} vertices but {} surface points, {} positions, {} flags",
@@ -172,56 +217,140 @@ std::vector<std::uint8_t> free_vertices(const EvolvingMesh& e) {
   return free;
 }
 
-template <class Body>
-void parallel_chunks(tbb::task_arena& arena, std::size_t n, const Body& body) {
-  const std::size_t chunks = (n + kChunk - 1) / kChunk;
-  arena.execute([&] {
-    tbb::parallel_for(
-        tbb::blocked_range<std::size_t>(0, chunks, 1),
-        [&](const tbb::blocked_range<std::size_t>& range) {
-          for (std::size_t c = range.begin(); c != range.end(); ++c) body(c * kChunk, std::min(n, (c + 1) * kChunk));
-        },
-        tbb::simple_partitioner());
-  });
-}
+// A greedy colouring of the free vertices (fixed vertices never move and need none): no two
+// adjacent free vertices share a colour. Kept valid across flips by recolouring an endpoint of
+// each new edge that joins two vertices of one colour.
+class Coloring {
+ public:
+  Coloring(const HalfedgeMesh& m, const std::vector<std::uint8_t>& free) : m_(m), free_(free) {
+    color_.assign(m.vertices_size(), kNoColor);
+    for (Index v = 0; v < m.vertices_size(); ++v)
+      if (free[v]) color_[v] = smallest_free_color(v);
+    rebuild_classes();
+  }
 
-// Undoes moves, in a fixed serial order, until no triangle that agreed with R before the pass
-// disagrees after it (now with all neighbours at their new positions). Returns the number undone.
-std::size_t undo_folding_moves(const EvolvingMesh& e, const ReferenceMesh& r, std::vector<SurfacePoint>& next_refs,
-                               std::vector<Vec3>& next_positions, std::vector<Outcome>& outcome) {
+  //! Repairs the colouring after flips; `flipped` holds the new edges' half-edges.
+  void repair(const std::vector<Index>& flipped) {
+    bool changed = false;
+    for (Index h : flipped) {
+      const Index a = m_.from_vertex(h), b = m_.to_vertex(h);
+      if (!free_[a] || !free_[b] || color_[a] != color_[b]) continue;
+      const Index v = std::max(a, b);
+      color_[v] = kNoColor;
+      color_[v] = smallest_free_color(v);
+      changed = true;
+    }
+    if (changed) rebuild_classes();
+  }
+
+  [[nodiscard]] std::size_t classes() const { return class_start_.size() - 1; }
+  //! The vertices of colour class k, ascending.
+  [[nodiscard]] std::span<const Index> members(std::size_t k) const {
+    return {vertices_.data() + class_start_[k], class_start_[k + 1] - class_start_[k]};
+  }
+
+ private:
+  std::uint16_t smallest_free_color(Index v) {
+    used_.clear();
+    m_.for_each_outgoing(v, [&](Index h) {
+      const std::uint16_t c = color_[m_.to_vertex(h)];
+      if (c != kNoColor) used_.push_back(c);
+    });
+    std::sort(used_.begin(), used_.end());
+    std::uint16_t c = 0;
+    for (std::uint16_t u : used_) {
+      if (u == c) ++c;
+      else if (u > c) break;
+    }
+    return c;
+  }
+
+  void rebuild_classes() {
+    std::uint16_t max_color = 0;
+    bool any = false;
+    for (std::uint16_t c : color_)
+      if (c != kNoColor) {
+        max_color = std::max(max_color, c);
+        any = true;
+      }
+    const std::size_t k = any ? std::size_t{max_color} + 1 : 0;
+    class_start_.assign(k + 1, 0);
+    for (std::uint16_t c : color_)
+      if (c != kNoColor) ++class_start_[std::size_t{c} + 1];
+    for (std::size_t i = 0; i < k; ++i) class_start_[i + 1] += class_start_[i];
+    vertices_.resize(class_start_[k]);
+    std::vector<std::size_t> fill(class_start_.begin(), class_start_.end() - 1);
+    for (Index v = 0; v < color_.size(); ++v)
+      if (color_[v] != kNoColor) vertices_[fill[color_[v]]++] = v;
+  }
+
+  const HalfedgeMesh& m_;
+  const std::vector<std::uint8_t>& free_;
+  std::vector<std::uint16_t> color_;
+  std::vector<std::size_t> class_start_;
+  std::vector<Index> vertices_;
+  std::vector<std::uint16_t> used_;
+};
+
+std::size_t chunks_of(std::size_t n) { return (n + kChunk - 1) / kChunk; }
+
+// Jacobi only: undoes moves, in a fixed serial order, until no triangle that agreed with R
+// before the pass disagrees after it (now with all neighbours at their new positions). The
+// faces to look at are found in parallel; usually there are none. Returns the number undone.
+std::size_t undo_folding_moves(const EvolvingMesh& e, const ReferenceMesh& r, WorkerPool& pool,
+                               std::vector<SurfacePoint>& next_refs, std::vector<Vec3>& next_positions,
+                               std::vector<Outcome>& outcome, std::vector<std::vector<Index>>& scratch) {
   const HalfedgeMesh& m = e.mesh;
   auto normal = [&](const SurfacePoint& a, const SurfacePoint& b, const SurfacePoint& c) {
     return r.face_normals[a.face] + r.face_normals[b.face] + r.face_normals[c.face];
   };
-  std::vector<std::uint8_t> agreed(m.faces_size(), 0);
-  for (Index f = 0; f < m.faces_size(); ++f) {
-    if (m.is_deleted_face(f)) continue;
+  auto moved = [&](Index v) { return outcome[v] == Outcome::moved; };
+  // A face folds if it agreed before the pass and does not with the new positions.
+  auto folds = [&](Index f) {
     const auto t = m.face_vertices(f);
-    agreed[f] = agrees_with_reference(e.positions[t[0]], e.positions[t[1]], e.positions[t[2]],
-                                      normal(e.refs[t[0]], e.refs[t[1]], e.refs[t[2]]))
-                    ? 1
-                    : 0;
-  }
+    if (!moved(t[0]) && !moved(t[1]) && !moved(t[2])) return false;
+    if (agrees_with_reference(next_positions[t[0]], next_positions[t[1]], next_positions[t[2]],
+                              normal(next_refs[t[0]], next_refs[t[1]], next_refs[t[2]])))
+      return false;
+    return agrees_with_reference(e.positions[t[0]], e.positions[t[1]], e.positions[t[2]],
+                                 normal(e.refs[t[0]], e.refs[t[1]], e.refs[t[2]]));
+  };
+  const std::size_t nf = m.faces_size();
+  const std::size_t tasks = (nf + 1023) / 1024;
+  scratch.resize(tasks);
+  pool.run(tasks, [&](std::size_t task, int) {
+    scratch[task].clear();
+    const std::size_t end = std::min(nf, (task + 1) * 1024);
+    for (std::size_t f = task * 1024; f < end; ++f)
+      if (!m.is_deleted_face(static_cast<Index>(f)) && folds(static_cast<Index>(f)))
+        scratch[task].push_back(static_cast<Index>(f));
+  });
+  std::vector<Index> bad;
+  for (const auto& s : scratch) bad.insert(bad.end(), s.begin(), s.end());
   std::size_t undone = 0;
-  for (bool changed = true; changed;) {
-    changed = false;
-    for (Index f = 0; f < m.faces_size(); ++f) {
-      if (!agreed[f]) continue;
-      const auto t = m.face_vertices(f);
-      if (outcome[t[0]] != Outcome::moved && outcome[t[1]] != Outcome::moved && outcome[t[2]] != Outcome::moved)
-        continue;
-      if (agrees_with_reference(next_positions[t[0]], next_positions[t[1]], next_positions[t[2]],
-                                normal(next_refs[t[0]], next_refs[t[1]], next_refs[t[2]])))
-        continue;
-      for (Index v : t) {
-        if (outcome[v] != Outcome::moved) continue;
+  std::vector<Index> undone_now;
+  while (!bad.empty()) {
+    undone_now.clear();
+    for (Index f : bad) {
+      if (!folds(f)) continue;  // an earlier undo in this round already fixed it
+      for (Index v : m.face_vertices(f)) {
+        if (!moved(v)) continue;
         next_refs[v] = e.refs[v];
         next_positions[v] = e.positions[v];
-        outcome[v] = Outcome::skipped;
+        outcome[v] = Outcome::folded;
+        undone_now.push_back(v);
         ++undone;
       }
-      changed = true;
     }
+    // Undoing a move changes only the faces around that vertex.
+    bad.clear();
+    for (Index v : undone_now)
+      m.for_each_outgoing(v, [&](Index h) {
+        const Index f = m.face(h);
+        if (f != HalfedgeMesh::kInvalid && folds(f)) bad.push_back(f);
+      });
+    std::sort(bad.begin(), bad.end());
+    bad.erase(std::unique(bad.begin(), bad.end()), bad.end());
   }
   return undone;
 }
@@ -233,59 +362,138 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
   validate(mesh, reference, options);
   RelaxStats stats;
   const auto relocator = relaxation::make_relocator(options.relocation, reference);
-  // More threads than cores cannot help, and TBB would warn (print) when asked for them.
-  const int cores = tbb::info::default_concurrency();
-  const int threads = options.threads > 0 ? std::min(options.threads, cores) : cores;
-  tbb::task_arena arena(threads);
+  WorkerPool pool(options.threads);
+  std::vector<Workspace> workspaces(static_cast<std::size_t>(pool.size()));
 
   const Index nv = mesh.mesh.vertices_size();
   mesh.update_positions(reference);  // establish I0 even if the caller moved positions
   const std::vector<std::uint8_t> free = free_vertices(mesh);
-  std::vector<double> rho(nv, 0.0);
-  std::vector<SurfacePoint> next_refs(nv);
-  std::vector<Vec3> next_positions(nv);
-  std::vector<Outcome> outcome(nv, Outcome::fixed);
-  std::vector<std::uint8_t> hit_barrier(nv, 0);
-  std::vector<double> step_ratio(nv, 0.0);
 
+  // ρ = d^exponent per vertex, kept in step with the surface points. With constant density
+  // (uniform remeshing) the weight cancels from the centroid and is not evaluated at all.
+  const bool constant_density =
+      options.density_exponent == 0.0 ||
+      std::all_of(reference.density.begin(), reference.density.end(),
+                  [&](double d) { return d == reference.density.front(); });
+  std::vector<double> rho;
+  auto weight = [&](const SurfacePoint& p) {
+    const double d = reference.density_at(p);
+    return options.density_exponent == 2.0 ? d * d : std::pow(d, options.density_exponent);
+  };
+  auto update_rho = [&] {
+    pool.run(chunks_of(nv), [&](std::size_t c, int) {
+      const std::size_t end = std::min<std::size_t>(nv, (c + 1) * kChunk);
+      for (std::size_t v = c * kChunk; v < end; ++v)
+        rho[v] = mesh.refs[v].face < reference.num_faces() ? weight(mesh.refs[v]) : 0.0;
+    });
+  };
+  if (!constant_density) {
+    rho.assign(nv, 0.0);
+    update_rho();
+  }
+  const Kernel kernel{mesh.mesh, reference, *relocator, constant_density ? nullptr : &rho, options.over_relaxation,
+                      options.ring_centroid_fallback};
+  const bool colored = options.ordering == RelaxOrdering::colored;
+
+  relaxation::FlipScratch flip_scratch;
+  std::vector<Index> flipped;
+  std::optional<Coloring> coloring;
+  if (colored) coloring.emplace(mesh.mesh, free);
   auto flip = [&] {
     const auto t0 = Clock::now();
-    stats.flips += restore_delaunay(mesh.mesh, mesh.positions);
+    flipped.clear();
+    stats.flips += relaxation::restore_delaunay_parallel(mesh.mesh, mesh.positions, pool, flip_scratch,
+                                                         colored ? &flipped : nullptr);
+    if (colored && !flipped.empty()) coloring->repair(flipped);
     stats.seconds_flips += std::chrono::duration<double>(Clock::now() - t0).count();
   };
+
+  // Jacobi buffers.
+  std::vector<SurfacePoint> next_refs;
+  std::vector<Vec3> next_positions;
+  std::vector<Outcome> outcome;
+  std::vector<double> step;
+  std::vector<std::uint8_t> barrier;
+  std::vector<std::vector<Index>> fold_scratch;
+  if (!colored) {
+    next_refs.resize(nv);
+    next_positions.resize(nv);
+    outcome.assign(nv, Outcome::fixed);
+    step.assign(nv, 0.0);
+    barrier.assign(nv, 0);
+  }
+  std::vector<ChunkStats> chunk_stats;
 
   for (int it = 0; it < options.iterations; ++it) {
     if (options.flip_between_iterations) flip();
     const auto t0 = Clock::now();
-    parallel_chunks(arena, nv, [&](std::size_t begin, std::size_t end) {
-      for (std::size_t v = begin; v < end; ++v) {
-        const SurfacePoint& p = mesh.refs[v];
-        rho[v] = p.face < reference.num_faces() ? std::pow(reference.density_at(p), options.density_exponent) : 0.0;
+    if (colored) {
+      // Chunks of each colour class, numbered across classes in class order.
+      std::size_t total_chunks = 0;
+      for (std::size_t k = 0; k < coloring->classes(); ++k) total_chunks += chunks_of(coloring->members(k).size());
+      chunk_stats.assign(total_chunks, ChunkStats{});
+      std::size_t first_chunk = 0;
+      for (std::size_t k = 0; k < coloring->classes(); ++k) {
+        const std::span<const Index> members = coloring->members(k);
+        const std::size_t chunks = chunks_of(members.size());
+        pool.run(chunks, [&](std::size_t c, int thread) {
+          Workspace& w = workspaces[static_cast<std::size_t>(thread)];
+          ChunkStats& cs = chunk_stats[first_chunk + c];
+          const std::size_t end = std::min(members.size(), (c + 1) * kChunk);
+          for (std::size_t i = c * kChunk; i < end; ++i) {
+            const Index v = members[i];
+            Proposal p;
+            const Outcome o = kernel.propose(v, mesh.refs.data(), mesh.positions.data(), w, p);
+            cs.count(o, p);
+            if (o != Outcome::moved) continue;
+            mesh.refs[v] = p.ref;
+            mesh.positions[v] = p.position;
+            if (!constant_density) rho[v] = weight(p.ref);
+          }
+        });
+        first_chunk += chunks;
       }
-    });
-    const Pass pass{mesh, reference, *relocator, free, rho, next_refs, next_positions, outcome, hit_barrier, step_ratio};
-    parallel_chunks(arena, nv, [&](std::size_t begin, std::size_t end) {
-      Workspace work;
-      for (std::size_t v = begin; v < end; ++v) pass.run_vertex(static_cast<Index>(v), work);
-    });
-    const std::size_t undone = undo_folding_moves(mesh, reference, next_refs, next_positions, outcome);
-    // Serial, in vertex order: the statistics are the same for any thread count.
+    } else {
+      pool.run(chunks_of(nv), [&](std::size_t c, int thread) {
+        Workspace& w = workspaces[static_cast<std::size_t>(thread)];
+        const std::size_t end = std::min<std::size_t>(nv, (c + 1) * kChunk);
+        for (std::size_t i = c * kChunk; i < end; ++i) {
+          const auto v = static_cast<Index>(i);
+          Proposal p;
+          const Outcome o = free[v] ? kernel.propose(v, mesh.refs.data(), mesh.positions.data(), w, p) : Outcome::fixed;
+          outcome[v] = o;
+          step[v] = p.step;
+          barrier[v] = p.barrier ? 1 : 0;
+          next_refs[v] = o == Outcome::moved ? p.ref : mesh.refs[v];
+          next_positions[v] = o == Outcome::moved ? p.position : mesh.positions[v];
+        }
+      });
+      undo_folding_moves(mesh, reference, pool, next_refs, next_positions, outcome, fold_scratch);
+      chunk_stats.assign(chunks_of(nv), ChunkStats{});
+      for (std::size_t c = 0; c < chunk_stats.size(); ++c) {
+        const std::size_t end = std::min<std::size_t>(nv, (c + 1) * kChunk);
+        for (std::size_t v = c * kChunk; v < end; ++v) {
+          Proposal p;
+          p.step = step[v];
+          p.barrier = barrier[v] != 0;
+          chunk_stats[c].count(outcome[v], p);
+        }
+      }
+      mesh.refs.swap(next_refs);
+      mesh.positions.swap(next_positions);
+      if (!constant_density) update_rho();
+    }
     std::size_t moved = 0;
     double step_sum = 0.0;
-    for (Index v = 0; v < nv; ++v) {
-      if (outcome[v] == Outcome::moved) {
-        ++moved;
-        step_sum += step_ratio[v];
-      } else if (outcome[v] == Outcome::skipped) {
-        ++stats.skipped;
-      }
-      if (hit_barrier[v]) ++stats.blocked_by_barrier;
+    for (const ChunkStats& cs : chunk_stats) {
+      moved += cs.moved;
+      step_sum += cs.step_sum;
+      stats.skipped += cs.skipped;
+      stats.blocked_by_barrier += cs.barrier;
+      stats.rejected_folds += cs.folded;
     }
     stats.moves += moved;
-    stats.rejected_folds += undone;
     stats.mean_step_over_edge = moved > 0 ? step_sum / static_cast<double>(moved) : 0.0;
-    mesh.refs.swap(next_refs);
-    mesh.positions.swap(next_positions);
     stats.seconds_lloyd += std::chrono::duration<double>(Clock::now() - t0).count();
     stats.iterations_done = it + 1;
     if (options.progress && !options.progress(it + 1, options.iterations)) return stats;

@@ -12,6 +12,18 @@
 
 namespace isoremesh {
 
+//! In which order the vertices move within one Lloyd iteration (ALGORITHM.md §13).
+enum class RelaxOrdering {
+  //! All vertices move with respect to the previous iteration's cells (double buffering): the
+  //! textbook Lloyd step. Moves that fold a triangle together with a neighbour's move are undone
+  //! in a serial pass.
+  jacobi,
+  //! Gauss–Seidel over a greedy vertex colouring: the colour classes move one after the other,
+  //! in place, each class in parallel (no two of its vertices share a triangle). Converges faster
+  //! per iteration, needs no undo pass, and depends on the colouring, never on the thread count.
+  colored,
+};
+
 struct RelaxOptions {
   int iterations = 100;  //!< Lloyd iterations (the paper's K = 100)
   int threads = 0;       //!< worker threads; 0 = all cores. Results do not depend on it.
@@ -20,6 +32,14 @@ struct RelaxOptions {
   double density_exponent = 2.0;
   bool flip_between_iterations = true;  //!< restore Delaunay before each iteration and after the last
   RelocationMethod relocation = RelocationMethod::trace;
+  RelaxOrdering ordering = RelaxOrdering::colored;
+  //! ω: each vertex moves by ω·(v* − v) in its flattened ring (over-relaxation for ω > 1; the
+  //! fold guard still applies). Must lie in (0, 2).
+  double over_relaxation = 1.0;
+  //! A vertex without a valid Voronoi cell (self-intersecting or degenerate, where the ring is
+  //! far from Delaunay) moves towards the centroid of its flattened 1-ring polygon instead of
+  //! staying where it is.
+  bool ring_centroid_fallback = false;
   //! Called after each iteration with (iterations done, total); return false to stop early.
   std::function<bool(int iteration, int total)> progress;
 };

@@ -48,10 +48,10 @@ double orient(Vec2 a, Vec2 b, Vec2 c) { return cross(b - a, c - a); }
 }  // namespace
 
 Vec2 circumcentre_with_origin(Vec2 a, Vec2 b) {
-  const double d = 2.0 * cross(a, b);
+  const double inv = 0.5 / cross(a, b);
   const double aa = dot(a, a);
   const double bb = dot(b, b);
-  return {(b.y * aa - a.y * bb) / d, (a.x * bb - b.x * aa) / d};
+  return {(b.y * aa - a.y * bb) * inv, (a.x * bb - b.x * aa) * inv};
 }
 
 CellStatus voronoi_cell(const FlatRing& ring, std::span<const std::uint8_t> clip, CellWorkspace& work) {
@@ -76,9 +76,34 @@ CellStatus voronoi_cell(const FlatRing& ring, std::span<const std::uint8_t> clip
   return CellStatus::ok;
 }
 
+namespace {
+
+// A closed polygon that turns left at every vertex and whose edge direction winds around once
+// is convex, hence simple. Voronoi cells of Delaunay rings are, so this settles almost every
+// cell with n orientation tests instead of n²/2 segment pairs.
+bool is_convex_counter_clockwise(std::span<const Vec2> polygon) {
+  const std::size_t n = polygon.size();
+  auto upper = [](Vec2 e) { return e.y > 0.0 || (e.y == 0.0 && e.x > 0.0); };
+  Vec2 e_prev = polygon[0] - polygon[n - 1];
+  bool prev_upper = upper(e_prev);
+  int wraps = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec2 e = (i + 1 < n ? polygon[i + 1] : polygon[0]) - polygon[i];
+    if (!(cross(e_prev, e) > 0.0)) return false;
+    const bool e_upper = upper(e);
+    if (e_upper && !prev_upper) ++wraps;
+    e_prev = e;
+    prev_upper = e_upper;
+  }
+  return wraps == 1;
+}
+
+}  // namespace
+
 bool is_simple_polygon(std::span<const Vec2> polygon) {
   const std::size_t n = polygon.size();
   if (n < 4) return true;
+  if (is_convex_counter_clockwise(polygon)) return true;
   for (std::size_t i = 0; i < n; ++i) {
     const Vec2 a = polygon[i];
     const Vec2 b = polygon[(i + 1) % n];
@@ -147,6 +172,37 @@ CellCentroid fan_weighted_centroid(std::span<const Vec2> polygon, std::span<cons
   return result;
 }
 
+CellCentroid fan_centroid(std::span<const Vec2> polygon) {
+  CellCentroid result;
+  const std::size_t m = polygon.size();
+  if (m < 3) {
+    result.status = CellStatus::no_mass;
+    return result;
+  }
+  double area2 = 0.0;
+  double mx = 0.0;
+  double my = 0.0;
+  Vec2 a = polygon[m - 1];
+  for (std::size_t i = 0; i < m; ++i) {
+    const Vec2 b = polygon[i];
+    const double w = cross(a, b);  // twice the signed area of (0, a, b)
+    area2 += w;
+    mx += w * (a.x + b.x);
+    my += w * (a.y + b.y);
+    a = b;
+  }
+  result.mass = 0.5 * area2;
+  if (!(area2 > 0.0) || !std::isfinite(area2)) {
+    result.status = CellStatus::no_mass;
+    return result;
+  }
+  const double inv = 1.0 / (3.0 * area2);
+  result.centroid = {mx * inv, my * inv};
+  result.status = std::isfinite(result.centroid.x) && std::isfinite(result.centroid.y) ? CellStatus::ok
+                                                                                       : CellStatus::no_mass;
+  return result;
+}
+
 CellCentroid weighted_cell_centroid(const FlatRing& ring, double rho_centre, std::span<const double> rho_ring,
                                     std::span<const std::uint8_t> clip, CellWorkspace& work) {
   CellCentroid result;
@@ -156,6 +212,7 @@ CellCentroid weighted_cell_centroid(const FlatRing& ring, double rho_centre, std
     result.status = CellStatus::self_intersecting;
     return result;
   }
+  if (rho_ring.empty()) return fan_centroid(work.polygon);
   work.rho.resize(work.polygon.size());
   for (std::size_t i = 0; i < work.polygon.size(); ++i)
     work.rho[i] = density_in_fan(ring, rho_centre, rho_ring, work.polygon[i]);

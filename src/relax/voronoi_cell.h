@@ -53,7 +53,12 @@ double density_in_fan(const FlatRing& ring, double rho_centre, std::span<const d
 CellCentroid fan_weighted_centroid(std::span<const Vec2> polygon, std::span<const double> rho_polygon,
                                    double rho_centre);
 
-//! The whole step: cell, densities at its vertices, simplicity check, weighted centroid.
+//! Centroid and area of a polygon of constant density (fan_weighted_centroid with all densities
+//! equal, without the density arithmetic): mass is the area.
+CellCentroid fan_centroid(std::span<const Vec2> polygon);
+
+//! The whole step: cell, densities at its vertices, simplicity check, weighted centroid. An
+//! empty rho_ring means constant density (rho_centre is then ignored).
 CellCentroid weighted_cell_centroid(const FlatRing& ring, double rho_centre, std::span<const double> rho_ring,
                                     std::span<const std::uint8_t> clip, CellWorkspace& work);
 

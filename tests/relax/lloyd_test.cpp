@@ -109,7 +109,14 @@ void expect_on_reference(const EvolvingMesh& e, const ReferenceMesh& r) {
   }
 }
 
-TEST(Relax, FlatSquareImprovesQuality) {
+class RelaxOrderings : public testing::TestWithParam<RelaxOrdering> {};
+
+INSTANTIATE_TEST_SUITE_P(Relax, RelaxOrderings, testing::Values(RelaxOrdering::jacobi, RelaxOrdering::colored),
+                         [](const testing::TestParamInfo<RelaxOrdering>& param) {
+                           return param.param == RelaxOrdering::jacobi ? std::string("Jacobi") : std::string("Colored");
+                         });
+
+TEST_P(RelaxOrderings, FlatSquareImprovesQuality) {
   Rng rng(21);
   const TriangleMesh plane = test::grid_plane(24, 0.3, rng, true);
   const ReferenceMesh r = ReferenceMesh::build(plane);
@@ -120,6 +127,7 @@ TEST(Relax, FlatSquareImprovesQuality) {
   const Index nv = e.mesh.num_vertices(), nf = e.mesh.num_faces();
   RelaxOptions options;
   options.threads = 2;
+  options.ordering = GetParam();
   const RelaxStats stats = relax(e, r, options);
   const Quality after = quality(e);
   EXPECT_EQ(stats.iterations_done, 100);
@@ -144,7 +152,7 @@ TEST(Relax, FlatSquareImprovesQuality) {
   EXPECT_LT(stats.skipped, stats.moves / 50);
 }
 
-TEST(Relax, FixedVerticesStayBitwise) {
+TEST_P(RelaxOrderings, FixedVerticesStayBitwise) {
   Rng rng(5);
   const TriangleMesh plane = test::grid_plane(16, 0.2, rng, true);
   const ReferenceMesh r = ReferenceMesh::build(plane);
@@ -154,6 +162,7 @@ TEST(Relax, FixedVerticesStayBitwise) {
   const EvolvingMesh start = e;
   RelaxOptions options;
   options.iterations = 30;
+  options.ordering = GetParam();
   relax(e, r, options);
   int fixed = 0, moved = 0;
   for (Index v = 0; v < e.mesh.vertices_size(); ++v) {
@@ -174,7 +183,7 @@ TEST(Relax, FixedVerticesStayBitwise) {
 
 // A feature line of E (and R) at x = 0.5: vertices on either side stay on their side and the
 // vertices on it do not move.
-TEST(Relax, FeatureLinesAreNotCrossed) {
+TEST_P(RelaxOrderings, FeatureLinesAreNotCrossed) {
   Rng rng(13);
   const int n = 20;
   const TriangleMesh plane = test::grid_plane(n, 0.0, rng, true);
@@ -196,6 +205,7 @@ TEST(Relax, FeatureLinesAreNotCrossed) {
   for (std::size_t v = 0; v < side.size(); ++v) side[v] = on_line(e.positions[v]) ? 0 : (e.positions[v].x < 0.5 ? -1 : 1);
   RelaxOptions options;
   options.iterations = 60;
+  options.ordering = GetParam();
   options.threads = 1;
   relax(e, r, options);
   for (std::size_t v = 0; v < side.size(); ++v) {
@@ -213,7 +223,7 @@ TEST(Relax, FeatureLinesAreNotCrossed) {
 }
 
 // A closed curved surface: I0, no inversions, topology unchanged, better angles.
-TEST(Relax, SphereStaysOnSurfaceAndImproves) {
+TEST_P(RelaxOrderings, SphereStaysOnSurfaceAndImproves) {
   Rng rng(17);
   const TriangleMesh sphere = shapes::icosphere(4, 1.0);
   const ReferenceMesh r = ReferenceMesh::build(sphere);
@@ -222,6 +232,7 @@ TEST(Relax, SphereStaysOnSurfaceAndImproves) {
   const Quality before = quality(e);
   RelaxOptions options;
   options.iterations = 50;
+  options.ordering = GetParam();
   relax(e, r, options);
   const Quality after = quality(e);
   expect_on_reference(e, r);
@@ -276,8 +287,8 @@ TEST(Relax, DensityRatioIsKeptWithExponentTwo) {
   EXPECT_LT(r1, r2 - 0.05) << "exponent 1: " << r1 << ", exponent 2: " << r2;
 }
 
-// Jacobi updates and per-vertex work: 1, 2 and 3 threads give the same bits.
-TEST(Relax, ThreadCountDoesNotChangeTheResult) {
+// Jacobi updates or colour classes, and per-vertex work: 1, 2 and 3 threads give the same bits.
+TEST_P(RelaxOrderings, ThreadCountDoesNotChangeTheResult) {
   Rng rng(1);
   const TriangleMesh torus = shapes::uv_torus(1.0, 0.4, 48, 24);
   ReferenceMesh r = ReferenceMesh::build(torus);
@@ -291,6 +302,8 @@ TEST(Relax, ThreadCountDoesNotChangeTheResult) {
     RelaxOptions options;
     options.iterations = 20;
     options.threads = threads;
+    options.ordering = GetParam();
+    options.over_relaxation = 1.5;
     stats.push_back(relax(e, r, options));
     results.push_back(std::move(e));
   }
@@ -338,6 +351,11 @@ TEST(Relax, RejectsBadInput) {
   RelaxOptions bad_threads;
   bad_threads.threads = -2;
   EXPECT_THROW(relax(e, r, bad_threads), InvalidOptions);
+  for (double omega : {0.0, -1.0, 2.0, std::nan("")}) {
+    RelaxOptions bad_omega;
+    bad_omega.over_relaxation = omega;
+    EXPECT_THROW(relax(e, r, bad_omega), InvalidOptions) << omega;
+  }
   EvolvingMesh wrong = e;
   wrong.refs.pop_back();
   EXPECT_THROW(relax(wrong, r, {}), InvalidInput);

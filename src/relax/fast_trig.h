@@ -1,0 +1,95 @@
+// Branch-light polynomial atan2 and sincos for the polar map of a 1-ring (ALGORITHM.md §9).
+// The relaxation evaluates ~2 of each per neighbour and iteration, where libm's calls were a
+// quarter of the time. Coefficients: Chebyshev interpolation in 60-digit arithmetic of
+// atan(√z)/√z on [0, tan²(π/8)] (11 nodes) and of sin(√z)/√z, cos(√z) on [0, (π/4)²] (7 and 8
+// nodes), rounded to double; the maximum error measured against libm is 1–2 ulp. Results are
+// the same on every machine and thread (no libm, no FMA contraction assumed either way).
+#pragma once
+
+#include <cmath>
+
+namespace isoremesh::relaxation {
+
+namespace trig_detail {
+
+inline double atan_kernel(double u) {  // |u| <= tan(π/8)
+  const double z = u * u;
+  double p = 2.11353731576932463e-02;
+  p = p * z - 4.34805221571646222e-02;
+  p = p * z + 5.68834922680901064e-02;
+  p = p * z - 6.64023393042940807e-02;
+  p = p * z + 7.68995349630685748e-02;
+  p = p * z - 9.09077307480841423e-02;
+  p = p * z + 1.11111061804559458e-01;
+  p = p * z - 1.42857141809764665e-01;
+  p = p * z + 1.99999999988551114e-01;
+  p = p * z - 3.33333333333284410e-01;
+  return u + u * (p * z);
+}
+
+}  // namespace trig_detail
+
+//! atan2(y, x) for y >= 0, in [0, π]: the unsigned angle of a vector given by (cos, sin)-like
+//! components, e.g. atan2(|a×b|, a·b). Returns 0 for (0, 0).
+inline double polar_angle(double y, double x) {
+  constexpr double kTan8 = 0.41421356237309503;  // tan(π/8)
+  constexpr double kTan38 = 2.414213562373095;   // tan(3π/8)
+  constexpr double kPi = 3.141592653589793;
+  constexpr double kPi2 = 1.5707963267948966;
+  constexpr double kPi4 = 0.7853981633974483;
+  const double ax = std::abs(x);
+  double t = 0.0;
+  if (y <= kTan8 * ax) {
+    if (!(ax > 0.0)) return 0.0;
+    t = trig_detail::atan_kernel(y / ax);
+  } else if (y >= kTan38 * ax) {
+    t = kPi2 - trig_detail::atan_kernel(ax / y);
+  } else {
+    t = kPi4 + trig_detail::atan_kernel((y - ax) / (y + ax));
+  }
+  return x < 0.0 ? kPi - t : t;
+}
+
+//! sin and cos of phi for |phi| up to a few multiples of 2π (Cody–Waite reduction by π/2).
+inline void sin_cos(double phi, double& s, double& c) {
+  constexpr double kTwoOverPi = 0.6366197723675814;
+  constexpr double kPi2Hi = 1.5707963267341256;  // π/2 to 33 bits: k·kPi2Hi is exact for small k
+  constexpr double kPi2Lo = 6.077100506506192e-11;
+  const double k = std::floor(phi * kTwoOverPi + 0.5);
+  const double r = (phi - k * kPi2Hi) - k * kPi2Lo;
+  const double z = r * r;
+  double ps = 1.58947366518490944e-10;
+  ps = ps * z - 2.50507169741027448e-08;
+  ps = ps * z + 2.75573133764001280e-06;
+  ps = ps * z - 1.98412698286502999e-04;
+  ps = ps * z + 8.33333333332036269e-03;
+  ps = ps * z - 1.66666666666666158e-01;
+  const double sr = r + r * (ps * z);
+  double pc = -1.13533796382975746e-11;
+  pc = pc * z + 2.08755823806639521e-09;
+  pc = pc * z - 2.75573130977900858e-07;
+  pc = pc * z + 2.48015872838811518e-05;
+  pc = pc * z - 1.38888888888610948e-03;
+  pc = pc * z + 4.16666666666664492e-02;
+  const double cr = 1.0 - 0.5 * z + (pc * z) * z;
+  switch (static_cast<long>(k) & 3) {
+    case 0:
+      s = sr;
+      c = cr;
+      break;
+    case 1:
+      s = cr;
+      c = -sr;
+      break;
+    case 2:
+      s = -sr;
+      c = -cr;
+      break;
+    default:
+      s = -cr;
+      c = sr;
+      break;
+  }
+}
+
+}  // namespace isoremesh::relaxation
