@@ -67,6 +67,7 @@ RemeshResult remesh(const TriangleMesh& input, const RemeshOptions& options) {
   preprocess_options.features.angle_deg = options.feature_angle_deg;
   preprocess_options.features.user_edges = options.feature_edges;
   preprocess_options.features.corner_angle_deg = options.corner_angle_deg;
+  preprocess_options.features.min_backbone_length = options.min_feature_length;
   preprocess_options.density = options.density;
   if (user_density) {
     preprocess_options.density.values = std::move(mesh.vertex_properties[density_key]);
@@ -93,6 +94,8 @@ RemeshResult remesh(const TriangleMesh& input, const RemeshOptions& options) {
   relax_options.iterations = options.iterations;
   relax_options.threads = options.threads;
   relax_options.density_exponent = options.density_exponent;
+  relax_options.relocation = options.relocation;
+  relax_options.patch_cache_mb = options.patch_cache_mb;
   if (options.progress) {
     relax_options.progress = [&](int iteration, int total) {
       return options.progress("relax", total > 0 ? static_cast<double>(iteration) / total : 1.0);
@@ -105,6 +108,12 @@ RemeshResult remesh(const TriangleMesh& input, const RemeshOptions& options) {
   result.relax.moves = relax_stats.moves;
   result.relax.skipped = relax_stats.skipped;
   result.relax.mean_step = relax_stats.mean_step_over_edge;
+  result.relax.relocation = options.relocation;
+  result.relax.cache_hits = relax_stats.relocation.cache_hits;
+  result.relax.cache_misses = relax_stats.relocation.cache_misses;
+  result.relax.cache_evictions = relax_stats.relocation.cache_evictions;
+  result.relax.cache_peak_bytes = relax_stats.relocation.cache_peak_bytes;
+  result.relax.patch_failures = relax_stats.relocation.patch_failures;
   clock.done("relax");
 
   result.mesh = evolving.to_triangle_mesh();

@@ -21,6 +21,12 @@ namespace isoremesh {
 //! call then throws RemeshFailure("cancelled")).
 using ProgressCallback = std::function<bool(std::string_view stage, double fraction)>;
 
+//! How relaxation moves a vertex back onto the input surface (ALGORITHM.md §10).
+enum class RelocationMethod {
+  trace,  //!< straightest-path tracing over the input: deterministic, no memory
+  patch,  //!< the paper's parametrised patches (mean value coordinates) with a patch cache
+};
+
 struct RemeshOptions {
   std::size_t target_vertices = 0;  //!< N, the exact vertex count of the result (required)
   int iterations = 100;             //!< Lloyd iterations (paper: 100)
@@ -36,11 +42,18 @@ struct RemeshOptions {
   std::vector<std::array<Index, 2>> feature_edges;
   //! A feature vertex whose line turns by more than this (degrees) becomes a corner; < 0: off.
   double corner_angle_deg = -1.0;
+  //! Crease lines shorter than this fraction of the bounding-box diagonal are ignored (scan
+  //! noise makes many tiny ones); 0 keeps all.
+  double min_feature_length = 0.0;
   //! Feature lines are sampled more densely where they bend, so that the output's feature chain
   //! stays within this fraction of the bounding-box diagonal of the input's (0: uniform spacing
   //! along features, as in the paper). Off by default: without a matching surface density the
   //! extra feature samples make poor triangles next to them.
   double feature_tolerance = 0.0;
+  RelocationMethod relocation = RelocationMethod::trace;  //!< see RelocationMethod
+  //! Patch relocation: the cache memory (MiB) above which the 20% least recently used patches
+  //! are evicted (paper: 256). With a shared cache the result can depend on the thread count.
+  std::size_t patch_cache_mb = 256;
   std::string input_name = "input"; //!< how error messages name the input (e.g. its file name)
   ProgressCallback progress;        //!< optional
 };
@@ -68,6 +81,12 @@ struct RelaxReport {
   std::size_t moves = 0;          //!< vertex moves over all iterations
   std::size_t skipped = 0;        //!< moves refused (no valid cell, or it would fold a triangle)
   double mean_step = 0.0;         //!< mean move of the last iteration, relative to the mean edge length
+  RelocationMethod relocation = RelocationMethod::trace;
+  std::size_t cache_hits = 0;        //!< patch relocation: moves served by a cached patch
+  std::size_t cache_misses = 0;      //!< patch relocation: patches built
+  std::size_t cache_evictions = 0;   //!< patch relocation: patches evicted by memory cleanups
+  std::size_t cache_peak_bytes = 0;  //!< patch relocation: the most memory the cache held
+  std::size_t patch_failures = 0;    //!< patch relocation: patches that could not be built (vertex stayed)
 };
 
 struct RemeshResult {

@@ -219,4 +219,23 @@ FeatureSkeleton build_skeleton(const ReferenceMesh& r, double corner_angle_deg) 
   return skeleton;
 }
 
+std::size_t drop_short_backbones(ReferenceMesh& r, const FeatureSkeleton& skeleton, double min_length) {
+  std::size_t dropped = 0;
+  for (const Backbone& b : skeleton.backbones) {
+    double length = 0.0;
+    bool boundary = false;
+    for (std::size_t k = 0; k < b.edges.size(); ++k) {
+      length += distance(r.positions[b.vertices[k]], r.positions[b.vertices[(k + 1) % b.vertices.size()]]);
+      boundary = boundary || r.across[b.edges[k]] == kInvalidIndex;
+    }
+    if (boundary || length >= min_length) continue;
+    for (Index fe : b.edges) {
+      r.feature[fe] = 0;
+      r.feature[r.across[fe]] = 0;
+    }
+    ++dropped;
+  }
+  return dropped;
+}
+
 }  // namespace isoremesh

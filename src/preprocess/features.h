@@ -22,6 +22,10 @@ struct FeatureOptions {
   //! A vertex on a feature line whose two feature edges turn by more than this becomes a
   //! corner; < 0: off (corners are then the vertices with feature valence != 2).
   double corner_angle_deg = -1.0;
+  //! Backbones shorter than this fraction of the bounding-box diagonal are dropped (their edges
+  //! untagged; boundary edges always stay): noise on scanned surfaces makes many tiny creases.
+  //! 0: keep all.
+  double min_backbone_length = 0.0;
 };
 
 //! Sets R.feature for crease and user edges (boundary edges are features already).
@@ -30,5 +34,9 @@ void tag_feature_edges(ReferenceMesh& reference, const FeatureOptions& options, 
 
 //! Chains R's feature edges into backbones and finds the corners; linear in the feature edges.
 FeatureSkeleton build_skeleton(const ReferenceMesh& reference, double corner_angle_deg = -1.0);
+
+//! Untags the crease edges of backbones shorter than min_length (absolute) that contain no
+//! boundary edge; returns how many backbones were dropped. Rebuild the skeleton afterwards.
+std::size_t drop_short_backbones(ReferenceMesh& reference, const FeatureSkeleton& skeleton, double min_length);
 
 }  // namespace isoremesh

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <array>
 
+#include "preprocess/density.h"
 #include "preprocess/preprocess.h"
 
 namespace isoremesh {
@@ -80,8 +81,12 @@ ReferenceMesh preprocess(const TriangleMesh& input, const PreprocessOptions& opt
   ReferenceMesh reference = ReferenceMesh::build(input);
   tag_feature_edges(reference, options.features, name);
   compute_vertex_normals(reference);
+  reference.density = density_field(reference, options.density, name);  // before reordering: input ids
   if (options.reorder) reorder_for_locality(reference, options.tipsify_cache);
   reference.skeleton = build_skeleton(reference, options.features.corner_angle_deg);
+  if (options.features.min_backbone_length > 0.0 &&
+      drop_short_backbones(reference, reference.skeleton, options.features.min_backbone_length * reference.bbox_diagonal) > 0)
+    reference.skeleton = build_skeleton(reference, options.features.corner_angle_deg);
   return reference;
 }
 
