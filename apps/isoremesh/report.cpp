@@ -1,6 +1,7 @@
 #include "report.h"
 
 #include <fmt/core.h>
+#include <sys/resource.h>
 
 #include <cmath>
 #include <filesystem>
@@ -15,6 +16,14 @@ namespace {
 std::string topology_line(const Topology& t) {
   return fmt::format("{} component{}, genus {}, {} boundary loop{}", t.components, t.components == 1 ? "" : "s",
                      t.genus, t.boundary_loops, t.boundary_loops == 1 ? "" : "s");
+}
+
+// Peak resident set size of this process so far: read, remesh, write and evaluation (Linux reports
+// ru_maxrss in KiB). 0 when the system does not tell.
+double peak_rss_mib() {
+  rusage usage{};
+  if (getrusage(RUSAGE_SELF, &usage) != 0) return 0.0;
+  return static_cast<double>(usage.ru_maxrss) / 1024.0;
 }
 }  // namespace
 
@@ -32,6 +41,7 @@ void print_summary(const RunSummary& s) {
     total += t.seconds;
   }
   fmt::print("  time     {:.3f} s   ({})\n", total, stages.substr(0, stages.size() - 2));
+  fmt::print("  memory   peak resident {:.1f} MiB\n", peak_rss_mib());
   fmt::print("  quality  avg min angle {:.2f} deg   min angle {:.2f} deg   max angle {:.2f} deg   < 30 deg {:.2f}%\n",
              s.angles.avg_min_angle_deg, s.angles.min_angle_deg, s.angles.max_angle_deg,
              100.0 * s.angles.share_min_below_30);
@@ -78,6 +88,7 @@ void write_json_report(const std::string& path, const RunSummary& s) {
   }
   timings["total"] = total;
   j["timings_seconds"] = timings;
+  j["peak_rss_mib"] = peak_rss_mib();
   json histogram = json::object();
   for (const auto& [valence, count] : s.angles.valence_histogram) histogram[std::to_string(valence)] = count;
   j["quality"] = {{"avg_min_angle_deg", finite(s.angles.avg_min_angle_deg)},
