@@ -170,7 +170,8 @@ def run_case(case: Case, args, tools: dict, meshes: Path, out: Path) -> dict:
             log(f"  run {r + 1}/{args.runs} isoremesh --threads {t}: {run.wall:.2f} s, "
                 f"{run.peak_kib / 1024:.1f} MiB" + ("" if run.code == 0 else f", FAILED (exit {run.code})"))
         if calibration:
-            command = [tools["cgal"], mesh, work / "cgal.ply", "--edge-length", repr(calibration["result"]["edge_length"]),
+            length = repr(calibration["result"]["edge_length"])
+            command = [tools["cgal"], mesh, work / "cgal.ply", "--edge-length", length,
                        "--iterations", args.cgal_iterations]
             if case.features_deg is not None:
                 command += ["--features", case.features_deg]
@@ -185,6 +186,7 @@ def run_case(case: Case, args, tools: dict, meshes: Path, out: Path) -> dict:
             "runs": len(iso_runs[t]), "failed": len(iso_runs[t]) - len(ok),
             "wall": median(x.wall for x in ok), "peak_kib": median(x.peak_kib for x in ok),
             "relax": median(relax_seconds(x.timings) for x in ok),
+            "stages_total": median(x.timings.get("total") for x in ok),
             "stages": {k: median(x.timings.get(k) for x in ok)
                        for k in dict.fromkeys(k for x in ok for k in x.timings) if k != "total"},
             "walls": [x.wall for x in iso_runs[t]]}
@@ -261,11 +263,11 @@ def markdown(entries: list, meta: dict) -> str:
         if "skipped" in e:
             continue
         s = e["isoremesh_t2"]["stages"]
-        total = sum(v for v in s.values() if v is not None) if s else None
+        total = e["isoremesh_t2"]["stages_total"]
         rows.append([e["case"]] + [fmt(s.get(k), ".3f") for k in stages] + [fmt(total, ".3f")])
     if rows:
         parts += ["### isoremesh stages (s, from `--report`, 2 threads; evaluate = topology and angle checks)", "",
-                  table(["case"] + stages + ["sum"], rows, ["---"] + ["---:"] * (len(stages) + 1)), ""]
+                  table(["case"] + stages + ["total"], rows, ["---"] + ["---:"] * (len(stages) + 1)), ""]
 
     if meta["cgal_available"]:
         header = ["case", "N reached", "edge length", "wall (s)", "peak RSS (MiB)", "Avg∠", "Min∠",
