@@ -3,6 +3,7 @@
 // R is read-only for every later stage.
 #pragma once
 
+#include "isoremesh/density.h"
 #include "mesh/reference_mesh.h"
 #include "preprocess/features.h"
 
@@ -12,6 +13,7 @@ struct PreprocessOptions {
   bool reorder = true;           //!< Tipsify face order + first-appearance vertex order
   unsigned tipsify_cache = 24;   //!< FIFO cache size of Tipsify (ALGORITHM.md §4; [A] uses 24)
   FeatureOptions features;       //!< crease detection and user edges (vertex ids of the input)
+  DensityOptions density;        //!< the density field (§3.1); user values per vertex of the input
 };
 
 //! Angle-weighted pseudo-normals [Thürmer & Wüthrich 98], ALGORITHM.md §1.
