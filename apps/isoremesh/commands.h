@@ -15,6 +15,7 @@ struct Command {
 Command add_remesh_command(CLI::App& parent);
 Command add_stats_command(CLI::App& parent);
 Command add_generate_command(CLI::App& parent);
+Command add_density_command(CLI::App& parent);
 
 //! Exit statuses shared by all subcommands.
 inline constexpr int kExitOk = 0;

@@ -13,7 +13,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_version_flag("--version", "isoremesh 0.1.0");
   std::vector<cli::Command> commands{cli::add_remesh_command(app), cli::add_stats_command(app),
-                                     cli::add_generate_command(app)};
+                                     cli::add_generate_command(app), cli::add_density_command(app)};
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

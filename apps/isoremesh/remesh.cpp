@@ -9,6 +9,7 @@
 #include <string>
 
 #include "commands.h"
+#include "density_args.h"
 #include "isoremesh/errors.h"
 #include "isoremesh/feature_edges.h"
 #include "isoremesh/io.h"
@@ -37,6 +38,8 @@ struct RemeshArgs {
   double corner_angle = -1.0;
   std::string feature_edges;
   std::string write_features;
+  double density_exponent = 2.0;
+  DensityArgs density;
 };
 
 double seconds_since(std::chrono::steady_clock::time_point start) {
@@ -61,6 +64,8 @@ int run_remesh(const RemeshArgs& args) {
   options.input_name = args.input;
   options.feature_angle_deg = args.features;
   options.corner_angle_deg = args.corner_angle;
+  options.density_exponent = args.density_exponent;
+  options.density = make_density_options(args.density, input, args.input, "uniform");
   if (!args.feature_edges.empty()) options.feature_edges = read_feature_edges(args.feature_edges);
   if (show_progress) {
     options.progress = [](std::string_view stage, double fraction) {
@@ -149,6 +154,12 @@ Command add_remesh_command(CLI::App& parent) {
       ->check(CLI::ExistingFile);
   app->add_option("--write-features", args->write_features,
                   "Write the result's feature edges (creases and boundary) to this file, in the --feature-edges format");
+  add_density_options(app, args->density, "uniform");
+  app->add_option("--density-exponent", args->density_exponent,
+                  "Lloyd relaxation weights the Voronoi cells by density^E; 2 keeps the vertex density proportional "
+                  "to the density field (ALGORITHM.md §9)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   app->add_option("--report", args->report, "Write a JSON report (timings, counts, quality) to this file");
   app->add_flag("--hausdorff", args->hausdorff,
                 "Also measure the two-sided Hausdorff distance to the input (Metro-style sampling)");

@@ -55,6 +55,10 @@ void print_summary(const RunSummary& s) {
     fmt::print("  features {} backbones ({} open), {} corners, {} feature vertices, {} feature edges\n",
                r.resample.backbones, r.resample.open_backbones, r.resample.corners, r.feature_vertices,
                r.feature_edges.size());
+  if (r.density.mode != DensityMode::uniform)
+    fmt::print("  density  {} : min {:.3g}  p5 {:.3g}  median {:.3g}  p95 {:.3g}  max {:.3g}  (max/min {:.3g})\n",
+               r.density.mode == DensityMode::curvature ? "curvature" : "user", r.density.min, r.density.p05,
+               r.density.p50, r.density.p95, r.density.max, r.density.ratio());
   fmt::print("  resample {} samples, {} original vertices removed, {} kept, {} budget removals, {} flips\n",
              r.resample.surface_samples, r.resample.old_vertices_removed, r.resample.old_vertices_kept,
              r.resample.budget_removals, r.resample.flips);
@@ -110,6 +114,16 @@ void write_json_report(const std::string& path, const RunSummary& s) {
                    {"corners", r.resample.corners},
                    {"feature_vertices", r.feature_vertices},
                    {"feature_edges", r.feature_edges.size()}};
+  j["density"] = {{"mode", r.density.mode == DensityMode::curvature ? "curvature"
+                           : r.density.mode == DensityMode::user    ? "user"
+                                                                    : "uniform"},
+                  {"vertices", r.density.vertices},
+                  {"min", r.density.min},
+                  {"max", r.density.max},
+                  {"mean", r.density.mean},
+                  {"ratio", r.density.ratio()},
+                  {"percentiles", {{"5", r.density.p05}, {"25", r.density.p25}, {"50", r.density.p50},
+                                   {"75", r.density.p75}, {"95", r.density.p95}}}};
   j["resample"] = {{"surface_samples", r.resample.surface_samples},
                    {"feature_samples", r.resample.feature_samples},
                    {"old_vertices_removed", r.resample.old_vertices_removed},
