@@ -7,6 +7,7 @@
 #include <time.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -110,6 +111,7 @@ int main(int argc, char** argv) {
   int worst = 0;
   double feature_angle = -1.0;
   bool hausdorff = false;
+  bool step_histogram = false;
   std::string out;
   RelaxOptions options;
   std::vector<int> thread_counts;
@@ -135,6 +137,8 @@ int main(int argc, char** argv) {
       }
     } else if (a == "--features") {
       feature_angle = std::stod(next());
+    } else if (a == "--steps") {
+      step_histogram = true;
     } else if (a == "--hausdorff") {
       hausdorff = true;
     } else if (a == "--out") {
@@ -150,6 +154,40 @@ int main(int argc, char** argv) {
     return 2;
   }
   if (thread_counts.empty()) thread_counts = {1, 2};
+  if (step_histogram) {
+    // One iteration per call: the displacement of every vertex per iteration relative to its
+    // mean edge length, as a histogram every 10 iterations.
+    TriangleMesh input = read_mesh(path);
+    validate_mesh(input, path);
+    const ReferenceMesh reference = preprocess(input, {}, path);
+    ResampleOptions ro;
+    ro.target_vertices = target;
+    EvolvingMesh e = resample(reference, ro);
+    e.permute_vertices(locality_vertex_order(e.mesh.triangles(), e.mesh.vertices_size()));
+    const int total = options.iterations;
+    for (int it = 0; it < total; ++it) {
+      const std::vector<Vec3> before = e.positions;
+      RelaxOptions o = options;
+      o.iterations = 1;
+      relax(e, reference, o);
+      if (it % 10 != 9 && it > 3) continue;
+      std::array<int, 6> bins{};
+      for (Index v = 0; v < e.mesh.vertices_size(); ++v) {
+        double len = 0.0;
+        int n = 0;
+        e.mesh.for_each_outgoing(v, [&](Index h) {
+          len += norm(e.positions[e.mesh.to_vertex(h)] - e.positions[v]);
+          ++n;
+        });
+        const double step = n > 0 ? norm(e.positions[v] - before[v]) / (len / n) : 0.0;
+        const int bin = step < 1e-5 ? 0 : step < 1e-4 ? 1 : step < 1e-3 ? 2 : step < 1e-2 ? 3 : step < 1e-1 ? 4 : 5;
+        ++bins[static_cast<std::size_t>(bin)];
+      }
+      fmt::print("iteration {:3d}: step/edge <1e-5 {:5d}  <1e-4 {:5d}  <1e-3 {:5d}  <1e-2 {:5d}  <1e-1 {:5d}  more {:5d}\n",
+                 it + 1, bins[0], bins[1], bins[2], bins[3], bins[4], bins[5]);
+    }
+    return 0;
+  }
   try {
     TriangleMesh input = read_mesh(path);
     validate_mesh(input, path);

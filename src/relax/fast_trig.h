@@ -38,24 +38,27 @@ inline double polar_angle(double y, double x) {
   constexpr double kPi2 = 1.5707963267948966;
   constexpr double kPi4 = 0.7853981633974483;
   const double ax = std::abs(x);
-  double t = 0.0;
-  if (y <= kTan8 * ax) {
-    if (!(ax > 0.0)) return 0.0;
-    t = trig_detail::atan_kernel(y / ax);
-  } else if (y >= kTan38 * ax) {
-    t = kPi2 - trig_detail::atan_kernel(ax / y);
-  } else {
-    t = kPi4 + trig_detail::atan_kernel((y - ax) / (y + ax));
-  }
+  // Reduce to |u| <= tan(π/8) around 0, π/4 or π/2; written with selects, not branches, since
+  // the octant of consecutive spokes is unpredictable.
+  const bool low = y <= kTan8 * ax;
+  const bool high = y >= kTan38 * ax;
+  const double num = low ? y : (high ? -ax : y - ax);
+  const double den = low ? ax : (high ? y : y + ax);
+  const double base = low ? 0.0 : (high ? kPi2 : kPi4);
+  if (!(den > 0.0)) return 0.0;  // (0, 0)
+  const double t = base + trig_detail::atan_kernel(num / den);
   return x < 0.0 ? kPi - t : t;
 }
 
-//! sin and cos of phi for |phi| up to a few multiples of 2π (Cody–Waite reduction by π/2).
+//! sin and cos of phi for |phi| up to about 1e9 (Cody–Waite reduction by π/2; the relaxation
+//! uses [0, 2π)).
 inline void sin_cos(double phi, double& s, double& c) {
   constexpr double kTwoOverPi = 0.6366197723675814;
   constexpr double kPi2Hi = 1.5707963267341256;  // π/2 to 33 bits: k·kPi2Hi is exact for small k
   constexpr double kPi2Lo = 6.077100506506192e-11;
-  const double k = std::floor(phi * kTwoOverPi + 0.5);
+  // Round to the nearest quadrant by truncation (std::floor is a library call without SSE4.1).
+  const double x = phi * kTwoOverPi;
+  const double k = static_cast<double>(static_cast<long>(x < 0.0 ? x - 0.5 : x + 0.5));
   const double r = (phi - k * kPi2Hi) - k * kPi2Lo;
   const double z = r * r;
   double ps = 1.58947366518490944e-10;
@@ -72,24 +75,13 @@ inline void sin_cos(double phi, double& s, double& c) {
   pc = pc * z - 1.38888888888610948e-03;
   pc = pc * z + 4.16666666666664492e-02;
   const double cr = 1.0 - 0.5 * z + (pc * z) * z;
-  switch (static_cast<long>(k) & 3) {
-    case 0:
-      s = sr;
-      c = cr;
-      break;
-    case 1:
-      s = cr;
-      c = -sr;
-      break;
-    case 2:
-      s = -sr;
-      c = -cr;
-      break;
-    default:
-      s = -cr;
-      c = sr;
-      break;
-  }
+  // Quadrant q: (sin, cos) = (sr, cr), (cr, −sr), (−sr, −cr), (−cr, sr) for q = 0..3.
+  const long q = static_cast<long>(k) & 3;
+  const bool odd = (q & 1) != 0;
+  const double sign_s = (q & 2) != 0 ? -1.0 : 1.0;
+  const double sign_c = ((q + 1) & 2) != 0 ? -1.0 : 1.0;
+  s = sign_s * (odd ? cr : sr);
+  c = sign_c * (odd ? sr : cr);
 }
 
 }  // namespace isoremesh::relaxation

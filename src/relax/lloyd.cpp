@@ -56,6 +56,7 @@ bool agrees_with_reference(const Vec3& a, const Vec3& b, const Vec3& c, const Ve
 struct Workspace {
   std::vector<Index> ring;
   std::vector<Vec3> ring_positions;
+  std::vector<Vec3> ring_normals;  // normal of the reference face under each neighbour
   std::vector<double> rho_ring;
   std::vector<std::uint8_t> clip;
   FlatRing flat;
@@ -115,6 +116,7 @@ struct Kernel {
   Outcome propose(Index v, const SurfacePoint* refs, const Vec3* positions, Workspace& w, Proposal& out) const {
     w.ring.clear();
     w.ring_positions.clear();
+    w.ring_normals.clear();
     w.rho_ring.clear();
     w.clip.clear();
     bool any_clip = false;
@@ -124,6 +126,7 @@ struct Kernel {
       const Index u = m.to_vertex(h);
       w.ring.push_back(u);
       w.ring_positions.push_back(positions[u]);
+      w.ring_normals.push_back(r.face_normals[refs[u].face]);
       if (rho) w.rho_ring.push_back((*rho)[u]);
       // The link edge w_i -> w_{i+1} of the fan triangle (v, w_i, w_{i+1}).
       const Index link = m.next(h);
@@ -166,15 +169,32 @@ struct Kernel {
     if (moved.status != relaxation::RelocationStatus::moved) return Outcome::skipped;
     const Vec3 y = r.point(moved.point);
     if (!is_finite(y)) return Outcome::skipped;
-    // No triangle of the fan that agreed with R may stop agreeing.
+    // No triangle of the fan that agreed with R may stop agreeing. As agrees_with_reference()
+    // on (y, w_i, w_{i+1}), with the spokes from y shared between neighbouring triangles.
     const std::size_t ring_size = w.ring.size();
+    const Vec3 n_y = r.face_normals[moved.point.face];
+    const Vec3 e_first = w.ring_positions[0] - y;
+    const double l_first = squared_norm(e_first);
+    Vec3 ea = e_first;
+    double la = l_first;
     for (std::size_t i = 0; i < ring_size; ++i) {
-      const Index a = w.ring[i];
-      const Index b = w.ring[i + 1 < ring_size ? i + 1 : 0];
-      if (agrees_with_reference(y, positions[a], positions[b], reference_normal(moved.point, refs[a], refs[b])))
-        continue;
-      if (agrees_with_reference(x, positions[a], positions[b], reference_normal(refs[v], refs[a], refs[b])))
-        return Outcome::folded;
+      const bool last = i + 1 == ring_size;
+      const Vec3 eb = last ? e_first : w.ring_positions[i + 1] - y;
+      const double lb = last ? l_first : squared_norm(eb);
+      const Vec3& nb = w.ring_normals[last ? 0 : i + 1];
+      const Vec3 reference = n_y + w.ring_normals[i] + nb;
+      const double d = dot(cross(ea, eb), reference);
+      const double l2 = std::max({la, squared_norm(eb - ea), lb});
+      const double rn2 = squared_norm(reference);
+      const bool agrees = d > 0.0 && l2 > 0.0 && rn2 > 0.0 && d * d > (kAgree * kAgree) * (l2 * l2) * rn2;
+      if (!agrees) {
+        const Index a = w.ring[i];
+        const Index b = w.ring[last ? 0 : i + 1];
+        if (agrees_with_reference(x, positions[a], positions[b], reference_normal(refs[v], refs[a], refs[b])))
+          return Outcome::folded;
+      }
+      ea = eb;
+      la = lb;
     }
     out.ref = moved.point;
     out.position = y;

@@ -1,6 +1,7 @@
 // Relaxation of the evolving mesh (paper §5; ALGORITHM.md §9, §13): Lloyd iterations towards a
 // weighted centroidal Voronoi tessellation with every vertex kept exactly on the reference mesh,
-// Delaunay flips between iterations, Jacobi updates so the result is independent of threads.
+// Delaunay flips between iterations, and Gauss–Seidel (colour classes) or Jacobi updates, both
+// independent of the thread count.
 #pragma once
 
 #include <cstddef>
@@ -34,8 +35,13 @@ struct RelaxOptions {
   RelocationMethod relocation = RelocationMethod::trace;
   RelaxOrdering ordering = RelaxOrdering::colored;
   //! ω: each vertex moves by ω·(v* − v) in its flattened ring (over-relaxation for ω > 1; the
-  //! fold guard still applies). Must lie in (0, 2).
-  double over_relaxation = 1.0;
+  //! fold guard still applies). Must lie in (0, 2). Lloyd converges slowly, so within the fixed
+  //! 100 iterations a longer step reaches a lower CVT energy. Measured (colored ordering, 100
+  //! iterations; average of per-triangle minimum angles in degrees, ω = 1.0 / 1.8):
+  //! igea→10k 53.43 / 54.27, horse→6k 53.46 / 54.20, mannequin→5k 53.48 / 54.38,
+  //! bumpy torus→5k 53.74 / 54.40, fandisk→4k with features 52.74 / 53.25. (Jacobi, ω = 1:
+  //! 53.28, 53.21, 53.32, 53.41, 52.53.) ω = 1.9 is similar, 1.3–1.7 in between.
+  double over_relaxation = 1.8;
   //! A vertex without a valid Voronoi cell (self-intersecting or degenerate, where the ring is
   //! far from Delaunay) moves towards the centroid of its flattened 1-ring polygon instead of
   //! staying where it is.

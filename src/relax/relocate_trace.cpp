@@ -222,9 +222,10 @@ TraceResult Tracer::run(const SurfacePoint& start, const Vec3& direction, double
       result.stop = TraceStop::degenerate;
       return result;
     }
-    // Gradient of b_i: (N × (opposite edge)) / |N|².
-    Bary db{dot(d, cross(normal, p2 - p1)) / nn, dot(d, cross(normal, p0 - p2)) / nn,
-            dot(d, cross(normal, p1 - p0)) / nn};
+    // Gradient of b_i: (N × (opposite edge)) / |N|², so d·∇b_i = (opposite edge)·(d × N) / |N|².
+    const Vec3 m = cross(d, normal);
+    const double inv_nn = 1.0 / nn;
+    Bary db{dot(p2 - p1, m) * inv_nn, dot(p0 - p2, m) * inv_nn, dot(p1 - p0, m) * inv_nn};
     const double max_rate = std::max({std::abs(db[0]), std::abs(db[1]), std::abs(db[2])});
     for (int i = 0; i < 3; ++i) {
       auto& x = db[static_cast<std::size_t>(i)];

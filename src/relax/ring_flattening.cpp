@@ -17,11 +17,12 @@ int FlatRing::sector_of(Vec2 p) const {
   const int n = size();
   // Every sector of a ring that has a Voronoi cell spans less than π, so p's direction lies in
   // sector i exactly when it is not clockwise of q_i and strictly clockwise of q_{i+1}.
-  double c_next = cross(q[0], p);
+  const double c_first = cross(q[0], p);
+  double c_here = c_first;
   for (int i = 0; i < n; ++i) {
-    const double c_here = c_next;
-    c_next = cross(q[static_cast<std::size_t>(i + 1 < n ? i + 1 : 0)], p);
+    const double c_next = i + 1 < n ? cross(q[static_cast<std::size_t>(i + 1)], p) : c_first;
     if (c_here >= 0.0 && c_next < 0.0) return i;
+    c_here = c_next;
   }
   // Rings with a sector of π or more (or rounding at a ray): fall back to the polar angle.
   double a = std::atan2(p.y, p.x);

@@ -21,7 +21,8 @@ constexpr Vec2 operator-(Vec2 a, Vec2 b) { return {a.x - b.x, a.y - b.y}; }
 constexpr Vec2 operator*(double s, Vec2 a) { return {s * a.x, s * a.y}; }
 constexpr double dot(Vec2 a, Vec2 b) { return a.x * b.x + a.y * b.y; }
 constexpr double cross(Vec2 a, Vec2 b) { return a.x * b.y - a.y * b.x; }
-inline double norm(Vec2 a) { return std::hypot(a.x, a.y); }
+// Not std::hypot: ring coordinates are far from overflow, and hypot is ~10x slower.
+inline double norm(Vec2 a) { return std::sqrt(a.x * a.x + a.y * a.y); }
 
 //! The unsigned angle between two 3D vectors, in [0, π]; stable for small and large angles.
 inline double angle_between(const Vec3& a, const Vec3& b) { return std::atan2(norm(cross(a, b)), dot(a, b)); }

@@ -47,29 +47,30 @@ double orient(Vec2 a, Vec2 b, Vec2 c) { return cross(b - a, c - a); }
 
 }  // namespace
 
-Vec2 circumcentre_with_origin(Vec2 a, Vec2 b) {
-  const double inv = 0.5 / cross(a, b);
-  const double aa = dot(a, a);
-  const double bb = dot(b, b);
-  return {(b.y * aa - a.y * bb) * inv, (a.x * bb - b.x * aa) * inv};
-}
-
 CellStatus voronoi_cell(const FlatRing& ring, std::span<const std::uint8_t> clip, CellWorkspace& work) {
-  const int n = ring.size();
-  work.polygon.resize(static_cast<std::size_t>(n));
-  for (int i = 0; i < n; ++i) {
-    const Vec2 a = ring.q[static_cast<std::size_t>(i)];
-    const Vec2 b = ring.q[static_cast<std::size_t>((i + 1) % n)];
+  const std::size_t n = ring.q.size();
+  work.polygon.resize(n);
+  Vec2 a = ring.q[0];
+  double aa = dot(a, a);
+  const Vec2 first = a;
+  const double first_aa = aa;
+  for (std::size_t i = 0; i < n; ++i) {
+    const bool last = i + 1 == n;
+    const Vec2 b = last ? first : ring.q[i + 1];
+    const double bb = last ? first_aa : dot(b, b);
     // A sector of >= π (possible after the angle rescaling at valence 3, or on a saddle) has no
     // circumcentre on the right side: the cell is undefined.
-    if (!(cross(a, b) > 0.0)) return CellStatus::degenerate;
-    work.polygon[static_cast<std::size_t>(i)] = circumcentre_with_origin(a, b);
+    const double d = cross(a, b);
+    if (!(d > 0.0)) return CellStatus::degenerate;
+    const double inv = 0.5 / d;  // as circumcentre_with_origin(a, b)
+    work.polygon[i] = {(b.y * aa - a.y * bb) * inv, (a.x * bb - b.x * aa) * inv};
+    a = b;
+    aa = bb;
   }
   if (!clip.empty()) {
-    for (int i = 0; i < n; ++i) {
-      if (clip[static_cast<std::size_t>(i)] == 0) continue;
-      clip_to_left(ring.q[static_cast<std::size_t>(i)], ring.q[static_cast<std::size_t>((i + 1) % n)], work.polygon,
-                   work.scratch);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (clip[i] == 0) continue;
+      clip_to_left(ring.q[i], ring.q[i + 1 < n ? i + 1 : 0], work.polygon, work.scratch);
       work.polygon.swap(work.scratch);
     }
   }
@@ -96,6 +97,59 @@ bool is_convex_counter_clockwise(std::span<const Vec2> polygon) {
     prev_upper = e_upper;
   }
   return wraps == 1;
+}
+
+// Twice the signed area and the first moments (times 6) of the fan (0, c_i, c_{i+1}) over a
+// closed polygon, and whether it is convex and counter-clockwise (as above), in one pass.
+struct PolygonSums {
+  std::size_t size = 0;
+  double area2 = 0.0;
+  double mx = 0.0;
+  double my = 0.0;
+};
+
+PolygonSums polygon_sums(std::span<const Vec2> polygon, bool& convex) {
+  PolygonSums s;
+  s.size = polygon.size();
+  const std::size_t n = polygon.size();
+  convex = false;
+  if (n < 3) return s;
+  auto upper = [](Vec2 e) { return e.y > 0.0 || (e.y == 0.0 && e.x > 0.0); };
+  Vec2 a = polygon[n - 1];
+  Vec2 e_prev = a - polygon[n - 2];
+  bool prev_upper = upper(e_prev);
+  bool turns_left = true;
+  int wraps = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec2 b = polygon[i];
+    const double w = cross(a, b);  // twice the signed area of (0, a, b)
+    s.area2 += w;
+    s.mx += w * (a.x + b.x);
+    s.my += w * (a.y + b.y);
+    const Vec2 e = b - a;
+    turns_left = turns_left && cross(e_prev, e) > 0.0;
+    const bool e_upper = upper(e);
+    wraps += e_upper && !prev_upper ? 1 : 0;
+    e_prev = e;
+    prev_upper = e_upper;
+    a = b;
+  }
+  convex = turns_left && wraps == 1;
+  return s;
+}
+
+CellCentroid centroid_from_sums(const PolygonSums& s) {
+  CellCentroid result;
+  result.mass = 0.5 * s.area2;
+  if (s.size < 3 || !(s.area2 > 0.0) || !std::isfinite(s.area2)) {
+    result.status = CellStatus::no_mass;
+    return result;
+  }
+  const double inv = 1.0 / (3.0 * s.area2);
+  result.centroid = {s.mx * inv, s.my * inv};
+  result.status = std::isfinite(result.centroid.x) && std::isfinite(result.centroid.y) ? CellStatus::ok
+                                                                                       : CellStatus::no_mass;
+  return result;
 }
 
 }  // namespace
@@ -173,34 +227,8 @@ CellCentroid fan_weighted_centroid(std::span<const Vec2> polygon, std::span<cons
 }
 
 CellCentroid fan_centroid(std::span<const Vec2> polygon) {
-  CellCentroid result;
-  const std::size_t m = polygon.size();
-  if (m < 3) {
-    result.status = CellStatus::no_mass;
-    return result;
-  }
-  double area2 = 0.0;
-  double mx = 0.0;
-  double my = 0.0;
-  Vec2 a = polygon[m - 1];
-  for (std::size_t i = 0; i < m; ++i) {
-    const Vec2 b = polygon[i];
-    const double w = cross(a, b);  // twice the signed area of (0, a, b)
-    area2 += w;
-    mx += w * (a.x + b.x);
-    my += w * (a.y + b.y);
-    a = b;
-  }
-  result.mass = 0.5 * area2;
-  if (!(area2 > 0.0) || !std::isfinite(area2)) {
-    result.status = CellStatus::no_mass;
-    return result;
-  }
-  const double inv = 1.0 / (3.0 * area2);
-  result.centroid = {mx * inv, my * inv};
-  result.status = std::isfinite(result.centroid.x) && std::isfinite(result.centroid.y) ? CellStatus::ok
-                                                                                       : CellStatus::no_mass;
-  return result;
+  bool convex = false;
+  return centroid_from_sums(polygon_sums(polygon, convex));
 }
 
 CellCentroid weighted_cell_centroid(const FlatRing& ring, double rho_centre, std::span<const double> rho_ring,
@@ -208,11 +236,21 @@ CellCentroid weighted_cell_centroid(const FlatRing& ring, double rho_centre, std
   CellCentroid result;
   result.status = voronoi_cell(ring, clip, work);
   if (result.status != CellStatus::ok) return result;
+  if (rho_ring.empty()) {
+    // Constant density: the convexity test that settles simplicity and the centroid sums share
+    // one pass over the polygon.
+    bool convex = false;
+    const PolygonSums sums = polygon_sums(work.polygon, convex);
+    if (!convex && !is_simple_polygon(work.polygon)) {
+      result.status = CellStatus::self_intersecting;
+      return result;
+    }
+    return centroid_from_sums(sums);
+  }
   if (!is_simple_polygon(work.polygon)) {
     result.status = CellStatus::self_intersecting;
     return result;
   }
-  if (rho_ring.empty()) return fan_centroid(work.polygon);
   work.rho.resize(work.polygon.size());
   for (std::size_t i = 0; i < work.polygon.size(); ++i)
     work.rho[i] = density_in_fan(ring, rho_centre, rho_ring, work.polygon[i]);

@@ -34,7 +34,12 @@ struct CellCentroid {
 };
 
 //! The circumcentre of the triangle (0, a, b); requires cross(a, b) != 0.
-Vec2 circumcentre_with_origin(Vec2 a, Vec2 b);
+inline Vec2 circumcentre_with_origin(Vec2 a, Vec2 b) {
+  const double inv = 0.5 / cross(a, b);
+  const double aa = dot(a, a);
+  const double bb = dot(b, b);
+  return {(b.y * aa - a.y * bb) * inv, (a.x * bb - b.x * aa) * inv};
+}
 
 //! The Voronoi cell of the origin: polygon of the circumcentres of the fan triangles, each link
 //! edge i (from q_i to q_{i+1}) with clip[i] != 0 clipping it to the origin's side. clip may be

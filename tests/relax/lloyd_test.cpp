@@ -245,6 +245,31 @@ TEST_P(RelaxOrderings, SphereStaysOnSurfaceAndImproves) {
   for (const Vec3& p : e.positions) EXPECT_NEAR(norm(p), 1.0, 0.01);  // the icosphere's sag
 }
 
+// Over-relaxation (ω = 1.8, the default) gets further towards the CVT within the same number
+// of iterations than plain Lloyd steps (ω = 1), in both orderings, without folds.
+TEST_P(RelaxOrderings, OverRelaxationConvergesFaster) {
+  Rng rng(23);
+  const TriangleMesh torus = shapes::uv_torus(1.0, 0.4, 60, 24);
+  const ReferenceMesh r = ReferenceMesh::build(torus);
+  EvolvingMesh start = test::evolving_copy(torus, r);
+  jitter(start, r, rng, 0.06);
+  auto run = [&](double omega) {
+    EvolvingMesh e = start;
+    RelaxOptions options;
+    options.iterations = 30;
+    options.ordering = GetParam();
+    options.over_relaxation = omega;
+    relax(e, r, options);
+    expect_on_reference(e, r);
+    EXPECT_EQ(inverted_faces(e, r), 0);
+    return quality(e);
+  };
+  const Quality plain = run(1.0);
+  const Quality over = run(1.8);
+  EXPECT_GT(over.mean_min_angle, plain.mean_min_angle + 0.3) << plain.mean_min_angle << " -> " << over.mean_min_angle;
+  EXPECT_GT(over.valence6, plain.valence6) << plain.valence6 << " -> " << over.valence6;
+}
+
 // The CVT weight ρ = d² keeps an areal vertex density ∝ d (ALGORITHM.md §9): a start sampled
 // twice as densely where d = 2 keeps its ratio, while ρ = d lets it drift towards √2 and a
 // uniform weight towards 1.
