@@ -38,6 +38,8 @@ struct RemeshArgs {
   double corner_angle = -1.0;
   std::string feature_edges;
   std::string write_features;
+  std::string relocation = "trace";
+  std::size_t patch_cache_mb = RemeshOptions{}.patch_cache_mb;
   double density_exponent = 2.0;
   DensityArgs density;
 };
@@ -64,6 +66,8 @@ int run_remesh(const RemeshArgs& args) {
   options.input_name = args.input;
   options.feature_angle_deg = args.features;
   options.corner_angle_deg = args.corner_angle;
+  options.relocation = args.relocation == "patch" ? RelocationMethod::patch : RelocationMethod::trace;
+  options.patch_cache_mb = args.patch_cache_mb;
   options.density_exponent = args.density_exponent;
   options.density = make_density_options(args.density, input, args.input, "uniform");
   if (!args.feature_edges.empty()) options.feature_edges = read_feature_edges(args.feature_edges);
@@ -160,6 +164,15 @@ Command add_remesh_command(CLI::App& parent) {
                   "to the density field (ALGORITHM.md §9)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
+  app->add_option("--relocation", args->relocation,
+                  "How relaxed vertices return onto the input: 'trace' (straightest paths; deterministic, no memory) "
+                  "or 'patch' (the paper's mean-value-parametrised patches with a cache)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"trace", "patch"}));
+  app->add_option("--patch-cache-mb", args->patch_cache_mb,
+                  "With --relocation patch: cache memory in MiB above which the 20% least recently used patches "
+                  "are evicted")
+      ->capture_default_str();
   app->add_option("--report", args->report, "Write a JSON report (timings, counts, quality) to this file");
   app->add_flag("--hausdorff", args->hausdorff,
                 "Also measure the two-sided Hausdorff distance to the input (Metro-style sampling)");

@@ -64,6 +64,14 @@ void print_summary(const RunSummary& s) {
              r.resample.budget_removals, r.resample.flips);
   fmt::print("  relax    {} iterations, {} moves, {} refused, {} flips, last mean step {:.2e} edge\n",
              r.relax.iterations, r.relax.moves, r.relax.skipped, r.relax.flips, r.relax.mean_step);
+  if (r.relax.relocation == RelocationMethod::patch) {
+    const std::size_t lookups = r.relax.cache_hits + r.relax.cache_misses;
+    fmt::print("  patches  {} hits, {} misses ({:.1f}% hit), {} evictions, peak {:.1f} MiB, {} failed\n",
+               r.relax.cache_hits, r.relax.cache_misses,
+               lookups > 0 ? 100.0 * static_cast<double>(r.relax.cache_hits) / static_cast<double>(lookups) : 0.0,
+               r.relax.cache_evictions, static_cast<double>(r.relax.cache_peak_bytes) / (1024.0 * 1024.0),
+               r.relax.patch_failures);
+  }
   fmt::print("  result   {}\n", s.ok ? "ok: exact vertex count and the input's topology" : "FAILED");
 }
 
@@ -134,7 +142,15 @@ void write_json_report(const std::string& path, const RunSummary& s) {
                 {"moves", r.relax.moves},
                 {"refused", r.relax.skipped},
                 {"flips", r.relax.flips},
-                {"last_mean_step_over_edge", r.relax.mean_step}};
+                {"last_mean_step_over_edge", r.relax.mean_step},
+                {"relocation", r.relax.relocation == RelocationMethod::patch ? "patch" : "trace"}};
+  if (r.relax.relocation == RelocationMethod::patch) {
+    j["relax"]["patch_cache"] = {{"hits", r.relax.cache_hits},
+                                 {"misses", r.relax.cache_misses},
+                                 {"evictions", r.relax.cache_evictions},
+                                 {"peak_bytes", r.relax.cache_peak_bytes},
+                                 {"failed_patches", r.relax.patch_failures}};
+  }
   j["warnings"] = r.warnings;
   j["same_topology"] = same_topology(s.input_topology, s.output_topology);
   j["ok"] = s.ok;

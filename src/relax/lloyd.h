@@ -33,6 +33,7 @@ struct RelaxOptions {
   double density_exponent = 2.0;
   bool flip_between_iterations = true;  //!< restore Delaunay before each iteration and after the last
   RelocationMethod relocation = RelocationMethod::trace;
+  std::size_t patch_cache_mb = 256;  //!< patch relocation: cache cleanup threshold in MiB (paper: 256)
   RelaxOrdering ordering = RelaxOrdering::colored;
   //! ω: each vertex moves by ω·(v* − v) in its flattened ring (over-relaxation for ω > 1; the
   //! fold guard still applies). Must lie in (0, 2). Lloyd converges slowly, so within the fixed
@@ -61,6 +62,7 @@ struct RelaxStats {
   std::size_t blocked_by_barrier = 0;  //!< moves cut short (or prevented) by a feature/boundary of R
   std::size_t rejected_folds = 0;      //!< moves undone because they would invert a triangle (part of skipped)
   double mean_step_over_edge = 0;      //!< mean |v*| / mean spoke length over the moved vertices
+  relaxation::RelocatorStats relocation;  //!< patch cache counters at the end (zero for tracing)
 };
 
 //! Runs options.iterations Lloyd iterations on mesh. Vertices flagged kVertexFeature or

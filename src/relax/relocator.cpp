@@ -1,9 +1,11 @@
 // Relocators (ALGORITHM.md §10). Tracing (§10.2): the displacement is the chordal point of the
 // ring triangle minus x_v, taken into the start face's plane and given the flattened step's
-// length, then traced as a straightest path from v's surface point.
+// length, then traced as a straightest path from v's surface point. Patches (§10.1): see
+// relocate_patch.cpp.
 #include "relax/relocator.h"
 
 #include "isoremesh/errors.h"
+#include "relax/relocate_patch.h"
 #include "relax/relocate_trace.h"
 
 namespace isoremesh::relaxation {
@@ -48,10 +50,16 @@ class TraceRelocator final : public Relocator {
 
 }  // namespace
 
-std::unique_ptr<Relocator> make_relocator(RelocationMethod method, const ReferenceMesh& reference) {
+std::unique_ptr<Relocator> make_relocator(RelocationMethod method, const ReferenceMesh& reference,
+                                          const RelocatorOptions& options) {
   switch (method) {
     case RelocationMethod::trace:
       return std::make_unique<TraceRelocator>(reference);
+    case RelocationMethod::patch: {
+      PatchOptions patch;
+      patch.cache_bytes = options.patch_cache_bytes;
+      return make_patch_relocator(reference, patch);
+    }
   }
   throw InvalidOptions("relax: unknown relocation method");
 }

@@ -1,22 +1,18 @@
 // Relocation of a relaxed vertex onto the reference mesh R (paper §5 "Vertex relocation";
 // ALGORITHM.md §10): turns the Lloyd target, given in the flattened ring as a fan triangle of
-// the evolving mesh plus barycentric coordinates, into a new surface point on R. The method is
-// behind an interface so that the paper's patch parametrisation can be added next to tracing.
+// the evolving mesh plus barycentric coordinates, into a new surface point on R. Tracing and the
+// paper's patch parametrisation are both behind this interface.
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <memory>
 
 #include "isoremesh/mesh.h"
+#include "isoremesh/remesh.h"  // RelocationMethod: trace (§10.2) or patch (§10.1)
 #include "mesh/reference_mesh.h"
 
 namespace isoremesh {
-
-enum class RelocationMethod {
-  trace,  //!< straightest-path tracing over R (ALGORITHM.md §10.2)
-  // patch,  //!< patch + mean value parametrisation (§10.1), a later issue
-};
-
 namespace relaxation {
 
 //! The Lloyd target of vertex v: the point Σ beta_k corner_k of the evolving triangle
@@ -40,17 +36,36 @@ struct Relocation {
   bool hit_barrier = false;  //!< the move was cut short at a feature or boundary of R
 };
 
-//! A relocation method. relocate() is called concurrently from many threads and must give the
-//! same answer for the same request regardless of call order (results must not depend on the
-//! thread count).
+//! Counters of a relocator with a patch cache (all zero for tracing).
+struct RelocatorStats {
+  std::size_t cache_hits = 0;        //!< relocations served by a cached patch
+  std::size_t cache_misses = 0;      //!< patches built (a lookup failed, or a cached patch was too small)
+  std::size_t cache_evictions = 0;   //!< patches dropped by memory cleanups
+  std::size_t cache_patches = 0;     //!< patches held now
+  std::size_t cache_bytes = 0;       //!< memory held by the cache now
+  std::size_t cache_peak_bytes = 0;  //!< the most memory the cache held
+  std::size_t patch_failures = 0;    //!< patches that could not be built (not a disk, degenerate, ...)
+};
+
+struct RelocatorOptions {
+  std::size_t patch_cache_bytes = std::size_t{256} << 20;  //!< patch cache cleanup threshold (paper: 256 MB)
+};
+
+//! A relocation method. relocate() is called concurrently from many threads. Tracing gives the
+//! same answer for the same request regardless of call order (results do not depend on the
+//! thread count); the patch method's answer depends on which patch its shared cache returns, so
+//! it is reproducible only for the same call sequence (e.g. one thread).
 class Relocator {
  public:
   virtual ~Relocator() = default;
   [[nodiscard]] virtual Relocation relocate(const RelocationRequest& request) const = 0;
+  //! A snapshot of the counters; safe to call while relocate() runs elsewhere.
+  [[nodiscard]] virtual RelocatorStats stats() const { return {}; }
 };
 
 //! The relocator for the given method over R (which must outlive it).
-std::unique_ptr<Relocator> make_relocator(RelocationMethod method, const ReferenceMesh& reference);
+std::unique_ptr<Relocator> make_relocator(RelocationMethod method, const ReferenceMesh& reference,
+                                          const RelocatorOptions& options = {});
 
 }  // namespace relaxation
 }  // namespace isoremesh
