@@ -64,7 +64,7 @@ void print_summary(const RunSummary& s) {
              r.resample.budget_removals, r.resample.flips);
   fmt::print("  relax    {} iterations, {} moves, {} refused, {} flips, last mean step {:.2e} edge\n",
              r.relax.iterations, r.relax.moves, r.relax.skipped, r.relax.flips, r.relax.mean_step);
-  if (r.relax.relocation == RelocationMethod::patch) {
+  if (r.relax.relocation == RelocationMethod::patch && r.relax.cache_hits + r.relax.cache_misses > 0) {
     const std::size_t lookups = r.relax.cache_hits + r.relax.cache_misses;
     fmt::print("  patches  {} hits, {} misses ({:.1f}% hit), {} evictions, peak {:.1f} MiB, {} failed\n",
                r.relax.cache_hits, r.relax.cache_misses,
