@@ -38,7 +38,7 @@ void add_density_options(CLI::App* app, DensityArgs& args, const std::string& de
       ->capture_default_str()
       ->check(CLI::Range(0.0, 1.0));
   app->add_option("--density-percentile", args.options.clamp_percentile,
-                  "Curvature density: curvature is clamped at this quantile over the vertices (removes outliers; "
+                  "Curvature density: curvature is clamped at this quantile over the curved vertices (removes outliers; "
                   "independent of the model's scale), in (0, 1]")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 1.0));
