@@ -40,6 +40,8 @@ struct RemeshArgs {
   std::string write_features;
   std::string relocation = "trace";
   std::size_t patch_cache_mb = RemeshOptions{}.patch_cache_mb;
+  double feature_tolerance = RemeshOptions{}.feature_tolerance;
+  double min_feature_length = 0.0;
   double density_exponent = 2.0;
   DensityArgs density;
 };
@@ -68,6 +70,8 @@ int run_remesh(const RemeshArgs& args) {
   options.corner_angle_deg = args.corner_angle;
   options.relocation = args.relocation == "patch" ? RelocationMethod::patch : RelocationMethod::trace;
   options.patch_cache_mb = args.patch_cache_mb;
+  options.feature_tolerance = args.feature_tolerance;
+  options.min_feature_length = args.min_feature_length;
   options.density_exponent = args.density_exponent;
   options.density = make_density_options(args.density, input, args.input, "uniform");
   if (!args.feature_edges.empty()) options.feature_edges = read_feature_edges(args.feature_edges);
@@ -152,6 +156,16 @@ Command add_remesh_command(CLI::App& parent) {
   app->add_option("--corner-angle", args->corner_angle,
                   "Also make a corner where a feature line or boundary turns by more than DEG degrees; off by default")
       ->check(CLI::Range(0.0, 180.0));
+  app->add_option("--min-feature-length", args->min_feature_length,
+                  "Ignore crease lines shorter than this fraction of the bounding-box diagonal (scan noise); "
+                  "boundaries are always kept")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  app->add_option("--feature-tolerance", args->feature_tolerance,
+                  "Sample feature lines more densely where they bend, so that they deviate from the input's by at "
+                  "most this fraction of the bounding-box diagonal (0: uniform spacing as in the paper)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   app->add_option("--feature-edges", args->feature_edges,
                   "Also keep these edges as features: a text file with one edge per line as two 0-based input "
                   "vertex indices ('#' starts a comment)")
