@@ -2,7 +2,7 @@
 // (pre-processing and resampling as the pipeline does), then times relax() alone with the given
 // options, and reports quality, CPU time and a fingerprint of the result (to compare thread counts).
 // Usage: bench_relax_bench MESH -n N [--threads T] [--iterations K] [--repeat R]
-//        [--set key=value]... [--features DEG] [--hausdorff] [--out FILE] [--worst K]
+//        [--set key=value]... [--features DEG] [--seed S] [--hausdorff] [--out FILE] [--worst K] [--steps]
 // --set keys: omega, ordering (jacobi|colored), fallback (0|1), exponent, flips (0|1).
 #include <time.h>
 
@@ -62,6 +62,10 @@ bool set_option(RelaxOptions& o, const std::string& kv) {
     o.over_relaxation = std::stod(value);
   } else if (key == "ordering") {
     o.ordering = value == "jacobi" ? RelaxOrdering::jacobi : RelaxOrdering::colored;
+  } else if (key == "sliver") {
+    o.sliver_guard_deg = std::stod(value);
+  } else if (key == "polish") {
+    o.polish_below_deg = std::stod(value);
   } else if (key == "fallback") {
     o.ring_centroid_fallback = value != "0";
   } else if (key == "flips") {
@@ -112,6 +116,7 @@ int main(int argc, char** argv) {
   double feature_angle = -1.0;
   bool hausdorff = false;
   bool step_histogram = false;
+  std::uint64_t seed = 1;
   std::string out;
   RelaxOptions options;
   std::vector<int> thread_counts;
@@ -137,6 +142,8 @@ int main(int argc, char** argv) {
       }
     } else if (a == "--features") {
       feature_angle = std::stod(next());
+    } else if (a == "--seed") {
+      seed = std::stoull(next());
     } else if (a == "--steps") {
       step_histogram = true;
     } else if (a == "--hausdorff") {
@@ -196,6 +203,7 @@ int main(int argc, char** argv) {
     const ReferenceMesh reference = preprocess(input, po, path);
     ResampleOptions ro;
     ro.target_vertices = target;
+    ro.seed = seed;
     EvolvingMesh start = resample(reference, ro);
     start.permute_vertices(locality_vertex_order(start.mesh.triangles(), start.mesh.vertices_size()));
     fmt::print("{}: {} -> {} vertices, {} iterations\n", path, reference.num_vertices(), target, options.iterations);
@@ -223,12 +231,12 @@ int main(int argc, char** argv) {
       if (first_print == 0) first_print = print;
       fmt::print(
           "threads {}: relax wall {:.4f} s (min {:.4f})  cpu {:.4f} s  lloyd {:.4f} flips {:.4f}  | avg min {:.3f}  "
-          "min {:.2f}  max {:.2f}  <30 {:.3f}%  val6 {:.1f}%  | moves {} skipped {} folds {} flips {} step {:.2e}  "
+          "min {:.2f}  max {:.2f}  <30 {:.3f}%  val6 {:.1f}%  | moves {} skipped {} folds {} flips {} polished {} step {:.2e}  "
           "| {:016x}{}\n",
           threads, wall[wall.size() / 2], wall.front(), cpu[cpu.size() / 2], stats.seconds_lloyd, stats.seconds_flips,
           angles.avg_min_angle_deg, angles.min_angle_deg, angles.max_angle_deg, 100.0 * angles.share_min_below_30,
           100.0 * angles.share_valence_6, stats.moves, stats.skipped, stats.rejected_folds, stats.flips,
-          stats.mean_step_over_edge, print, print == first_print ? "" : "  DIFFERS");
+          stats.polished, stats.mean_step_over_edge, print, print == first_print ? "" : "  DIFFERS");
       if (worst > 0) {
         std::vector<std::pair<double, Index>> mins;
         for (Index f = 0; f < mesh.faces.size(); ++f) {

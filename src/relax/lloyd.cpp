@@ -7,7 +7,10 @@
 
 #include <algorithm>
 #include <chrono>
+#include <array>
 #include <cmath>
+#include <limits>
+#include <numbers>
 #include <optional>
 #include <span>
 #include <string>
@@ -16,6 +19,7 @@
 
 #include "isoremesh/errors.h"
 #include "relax/delaunay_pass.h"
+#include "relax/fast_trig.h"
 #include "relax/ring_flattening.h"
 #include "relax/voronoi_cell.h"
 #include "relax/worker_pool.h"
@@ -38,6 +42,9 @@ constexpr double kStationary = 1e-6;
 // reference normals: dot(N, n_ref) > kAgree · (longest edge)² · |n_ref|.
 constexpr double kAgree = 1e-10;
 constexpr std::uint16_t kNoColor = 0xFFFF;
+// Repair passes after the last iteration (each followed by Delaunay flips).
+constexpr int kPolishPasses = 4;
+constexpr int kPolishDirections = 8;
 
 enum class Outcome : std::uint8_t { fixed, moved, skipped, stationary, folded };
 
@@ -51,6 +58,15 @@ bool agrees_with_reference(const Vec3& a, const Vec3& b, const Vec3& c, const Ve
   const double rn2 = squared_norm(reference_normal);
   if (!(l2 > 0.0) || !(rn2 > 0.0)) return false;
   return d * d > (kAgree * kAgree) * (l2 * l2) * rn2;
+}
+
+// sin² of the smallest angle of the triangle (a, b, c); 0 for degenerate triangles.
+double min_angle_sin2(const Vec3& a, const Vec3& b, const Vec3& c) {
+  const double lab = squared_norm(b - a), lbc = squared_norm(c - b), lca = squared_norm(a - c);
+  const double longest = std::max({lab, lbc, lca});
+  const double middle = lab + lbc + lca - longest - std::min({lab, lbc, lca});
+  const double p = longest * middle;
+  return p > 0.0 ? squared_norm(cross(b - a, c - a)) / p : 0.0;
 }
 
 struct Workspace {
@@ -108,12 +124,15 @@ struct Kernel {
   const std::vector<double>* rho;  // per vertex; null for constant density
   double omega;
   bool fallback;
+  double sliver_sin2;  // sin² of the sliver guard angle; 0 = off
 
   [[nodiscard]] Vec3 reference_normal(const SurfacePoint& a, const SurfacePoint& b, const SurfacePoint& c) const {
     return r.face_normals[a.face] + r.face_normals[b.face] + r.face_normals[c.face];
   }
 
-  Outcome propose(Index v, const SurfacePoint* refs, const Vec3* positions, Workspace& w, Proposal& out) const {
+  // The ring of v (counter-clockwise), its positions, reference normals, densities and which
+  // link edges are constrained; returns whether any is.
+  bool gather(Index v, const SurfacePoint* refs, const Vec3* positions, Workspace& w) const {
     w.ring.clear();
     w.ring_positions.clear();
     w.ring_normals.clear();
@@ -135,6 +154,86 @@ struct Kernel {
       any_clip = any_clip || clip;
       h = m.ccw_rotated(h);
     } while (h != start);
+    return any_clip;
+  }
+
+  // The smallest angle of v's fan (as sin², which grows with the angle up to 60°) with v at y.
+  [[nodiscard]] static double fan_min_sin2(const Vec3& y, const Workspace& w) {
+    double worst = std::numeric_limits<double>::infinity();
+    const std::size_t n = w.ring_positions.size();
+    for (std::size_t i = 0; i < n; ++i)
+      worst = std::min(worst, min_angle_sin2(y, w.ring_positions[i], w.ring_positions[i + 1 < n ? i + 1 : 0]));
+    return worst;
+  }
+
+  // Repair of a vertex next to a thin triangle: tries the Lloyd centroid, the centroid of the
+  // flattened ring and the halfway points towards both, relocated on R, and keeps the one that
+  // widens the smallest angle of the fan most (with the fold guard). False if none widens it.
+  bool polish(Index v, const SurfacePoint* refs, const Vec3* positions, Workspace& w, Proposal& out) const {
+    const bool any_clip = gather(v, refs, positions, w);
+    const Vec3 x = positions[v];
+    if (!relaxation::flatten_ring(x, w.ring_positions, w.flat)) return false;
+    std::array<relaxation::Vec2, 4 + 2 * kPolishDirections> targets;
+    std::size_t count = 0;
+    const auto cell = relaxation::weighted_cell_centroid(
+        w.flat, rho ? (*rho)[v] : 1.0, rho ? std::span<const double>(w.rho_ring) : std::span<const double>(),
+        any_clip ? std::span<const std::uint8_t>(w.clip) : std::span<const std::uint8_t>(), w.cell);
+    if (cell.status == CellStatus::ok) {
+      targets[count++] = cell.centroid;
+      targets[count++] = 0.5 * cell.centroid;
+    }
+    const auto ring_centroid = relaxation::fan_centroid(w.flat.q);
+    if (ring_centroid.status == CellStatus::ok) {
+      targets[count++] = ring_centroid.centroid;
+      targets[count++] = 0.5 * ring_centroid.centroid;
+    }
+    // A small search around v: kPolishDirections directions at a quarter and at half the
+    // shortest spoke.
+    double shortest = std::numeric_limits<double>::infinity();
+    for (double rr : w.flat.radius) shortest = std::min(shortest, rr);
+    for (int k = 0; k < kPolishDirections; ++k) {
+      double sn = 0.0, cs = 0.0;
+      relaxation::sin_cos(2.0 * std::numbers::pi * k / kPolishDirections, sn, cs);
+      targets[count++] = {0.25 * shortest * cs, 0.25 * shortest * sn};
+      targets[count++] = {0.5 * shortest * cs, 0.5 * shortest * sn};
+    }
+    double best = fan_min_sin2(x, w);
+    bool found = false;
+    const std::size_t n = w.ring.size();
+    for (std::size_t k = 0; k < count; ++k) {
+      const auto loc = relaxation::locate_in_fan(w.flat, targets[k]);
+      const Index wj = w.ring[static_cast<std::size_t>(loc.sector)];
+      const Index wk = w.ring[static_cast<std::size_t>(loc.sector) + 1 < n ? static_cast<std::size_t>(loc.sector) + 1 : 0];
+      relaxation::RelocationRequest request;
+      request.refs = {refs[v], refs[wj], refs[wk]};
+      request.positions = {x, positions[wj], positions[wk]};
+      request.beta = loc.beta;
+      request.planar_length = relaxation::norm(loc.target);
+      if (!(request.planar_length > 0.0)) continue;
+      const relaxation::Relocation moved = relocator.relocate(request);
+      if (moved.status != relaxation::RelocationStatus::moved) continue;
+      const Vec3 y = r.point(moved.point);
+      if (!is_finite(y)) continue;
+      const double quality = fan_min_sin2(y, w);
+      if (!(quality > best)) continue;
+      bool folds = false;
+      for (std::size_t i = 0; i < n && !folds; ++i) {
+        const Index a = w.ring[i];
+        const Index b = w.ring[i + 1 < n ? i + 1 : 0];
+        folds = !agrees_with_reference(y, positions[a], positions[b], reference_normal(moved.point, refs[a], refs[b])) &&
+                agrees_with_reference(x, positions[a], positions[b], reference_normal(refs[v], refs[a], refs[b]));
+      }
+      if (folds) continue;
+      best = quality;
+      out.ref = moved.point;
+      out.position = y;
+      found = true;
+    }
+    return found;
+  }
+
+  Outcome propose(Index v, const SurfacePoint* refs, const Vec3* positions, Workspace& w, Proposal& out) const {
+    const bool any_clip = gather(v, refs, positions, w);
     const Vec3 x = positions[v];
     if (!relaxation::flatten_ring(x, w.ring_positions, w.flat)) return Outcome::skipped;
     const auto cell = relaxation::weighted_cell_centroid(
@@ -183,14 +282,24 @@ struct Kernel {
       const double lb = last ? l_first : squared_norm(eb);
       const Vec3& nb = w.ring_normals[last ? 0 : i + 1];
       const Vec3 reference = n_y + w.ring_normals[i] + nb;
-      const double d = dot(cross(ea, eb), reference);
-      const double l2 = std::max({la, squared_norm(eb - ea), lb});
+      const Vec3 normal = cross(ea, eb);
+      const double d = dot(normal, reference);
+      const double ll = squared_norm(eb - ea);
+      const double l2 = std::max({la, ll, lb});
       const double rn2 = squared_norm(reference);
       const bool agrees = d > 0.0 && l2 > 0.0 && rn2 > 0.0 && d * d > (kAgree * kAgree) * (l2 * l2) * rn2;
       if (!agrees) {
         const Index a = w.ring[i];
         const Index b = w.ring[last ? 0 : i + 1];
         if (agrees_with_reference(x, positions[a], positions[b], reference_normal(refs[v], refs[a], refs[b])))
+          return Outcome::folded;
+      } else if (sliver_sin2 > 0.0 && squared_norm(normal) < sliver_sin2 * l2 * (la + lb + ll - l2 - std::min({la, lb, ll}))) {
+        // The move would make a sliver (smallest angle below the guard angle: sin² of the
+        // smallest angle is |n|² over the product of the two longer squared sides). Refuse it
+        // unless the triangle was at least as thin before.
+        const Index a = w.ring[i];
+        const Index b = w.ring[last ? 0 : i + 1];
+        if (min_angle_sin2(x, positions[a], positions[b]) > min_angle_sin2(y, positions[a], positions[b]))
           return Outcome::folded;
       }
       ea = eb;
@@ -208,6 +317,10 @@ void validate(const EvolvingMesh& e, const ReferenceMesh& r, const RelaxOptions&
   if (o.threads < 0) throw InvalidOptions(fmt::format("relax: threads must be >= 0 (got {})", o.threads));
   if (!std::isfinite(o.density_exponent))
     throw InvalidOptions("relax: density exponent must be finite");
+  if (!(o.polish_below_deg >= 0.0 && o.polish_below_deg < 60.0))
+    throw InvalidOptions(fmt::format("relax: polish angle must lie in [0, 60) degrees (got {})", o.polish_below_deg));
+  if (!(o.sliver_guard_deg >= 0.0 && o.sliver_guard_deg < 60.0))
+    throw InvalidOptions(fmt::format("relax: sliver guard must lie in [0, 60) degrees (got {})", o.sliver_guard_deg));
   if (!(o.over_relaxation > 0.0 && o.over_relaxation < 2.0))
     throw InvalidOptions(fmt::format("relax: over-relaxation must lie in (0, 2) (got {})", o.over_relaxation));
   const Index nv = e.mesh.vertices_size();
@@ -412,7 +525,9 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
     update_rho();
   }
   const Kernel kernel{mesh.mesh, reference, *relocator, constant_density ? nullptr : &rho, options.over_relaxation,
-                      options.ring_centroid_fallback};
+                      options.ring_centroid_fallback,
+                      options.sliver_guard_deg > 0.0 ? std::pow(std::sin(options.sliver_guard_deg * std::numbers::pi / 180.0), 2)
+                                                     : 0.0};
   const bool colored = options.ordering == RelaxOrdering::colored;
 
   relaxation::FlipScratch flip_scratch;
@@ -519,6 +634,36 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
     if (options.progress && !options.progress(it + 1, options.iterations)) return stats;
   }
   if (options.flip_between_iterations && options.iterations > 0) flip();
+  if (options.polish_below_deg > 0.0 && options.iterations > 0) {
+    // Serial repair passes over the vertices of triangles thinner than the limit (few, if any).
+    const double limit = std::pow(std::sin(options.polish_below_deg * std::numbers::pi / 180.0), 2);
+    std::vector<Index> thin;
+    for (int pass = 0; pass < kPolishPasses; ++pass) {
+      thin.clear();
+      const HalfedgeMesh& m = mesh.mesh;
+      for (Index f = 0; f < m.faces_size(); ++f) {
+        if (m.is_deleted_face(f)) continue;
+        const auto t = m.face_vertices(f);
+        if (min_angle_sin2(mesh.positions[t[0]], mesh.positions[t[1]], mesh.positions[t[2]]) >= limit) continue;
+        for (Index v : t)
+          if (free[v]) thin.push_back(v);
+      }
+      std::sort(thin.begin(), thin.end());
+      thin.erase(std::unique(thin.begin(), thin.end()), thin.end());
+      std::size_t improved = 0;
+      for (Index v : thin) {
+        Proposal p;
+        if (!kernel.polish(v, mesh.refs.data(), mesh.positions.data(), workspaces[0], p)) continue;
+        mesh.refs[v] = p.ref;
+        mesh.positions[v] = p.position;
+        if (!constant_density) rho[v] = weight(p.ref);
+        ++improved;
+      }
+      stats.polished += improved;
+      if (improved == 0) break;
+      if (options.flip_between_iterations) flip();
+    }
+  }
   return stats;
 }
 

@@ -47,6 +47,16 @@ struct RelaxOptions {
   //! far from Delaunay) moves towards the centroid of its flattened 1-ring polygon instead of
   //! staying where it is.
   bool ring_centroid_fallback = false;
+  //! A move is refused if it would leave a triangle of the fan with a smallest angle below this
+  //! (degrees) that was wider before; 0 turns the guard off. Where R bends sharply at the scale
+  //! of the ring (thin parts such as the horse's ears) the cells are unreliable, and without the
+  //! guard Lloyd steps can push a vertex onto a neighbour.
+  double sliver_guard_deg = 10.0;
+  //! After the last iteration, vertices of triangles whose smallest angle is below this
+  //! (degrees) are moved, one at a time, to whichever of a few nearby targets (Lloyd centroid,
+  //! ring centroid, halfway to either) widens the smallest angle of their fan most; up to 4 such
+  //! passes, each followed by Delaunay flips. 0 turns it off.
+  double polish_below_deg = 30.0;
   //! Called after each iteration with (iterations done, total); return false to stop early.
   std::function<bool(int iteration, int total)> progress;
 };
@@ -62,6 +72,7 @@ struct RelaxStats {
   std::size_t blocked_by_barrier = 0;  //!< moves cut short (or prevented) by a feature/boundary of R
   std::size_t rejected_folds = 0;      //!< moves undone because they would invert a triangle (part of skipped)
   double mean_step_over_edge = 0;      //!< mean |v*| / mean spoke length over the moved vertices
+  std::size_t polished = 0;            //!< repair moves after the last iteration (polish_below_deg)
   relaxation::RelocatorStats relocation;  //!< patch cache counters at the end (zero for tracing)
 };
 

@@ -270,6 +270,55 @@ TEST_P(RelaxOrderings, OverRelaxationConvergesFaster) {
   EXPECT_GT(over.valence6, plain.valence6) << plain.valence6 << " -> " << over.valence6;
 }
 
+// The sliver guard: in the plane (where Delaunay flips never lower the smallest angle) and with
+// Gauss–Seidel moves (each checked against its neighbours' actual positions), no triangle ends
+// thinner than min(guard, the thinnest triangle at the start).
+TEST(Relax, SliverGuardKeepsTrianglesWide) {
+  Rng rng(31);
+  const TriangleMesh plane = test::grid_plane(20, 0.4, rng, true);
+  const ReferenceMesh r = ReferenceMesh::build(plane);
+  EvolvingMesh e = test::evolving_copy(plane, r);
+  jitter(e, r, rng, 0.4 / 20);
+  const double before = quality(e).min_angle;
+  RelaxOptions options;
+  options.iterations = 40;
+  options.ordering = RelaxOrdering::colored;
+  options.sliver_guard_deg = 25.0;
+  options.polish_below_deg = 0.0;
+  relax(e, r, options);
+  EXPECT_GE(quality(e).min_angle, std::min(25.0, before) - 1e-9) << "start " << before;
+  expect_on_reference(e, r);
+}
+
+// Polishing widens the thin triangles that a (here deliberately tiny) Lloyd step leaves behind.
+TEST(Relax, PolishWidensThinTriangles) {
+  Rng rng(37);
+  const TriangleMesh plane = test::grid_plane(20, 0.45, rng, true);
+  const ReferenceMesh r = ReferenceMesh::build(plane);
+  EvolvingMesh start = test::evolving_copy(plane, r);
+  jitter(start, r, rng, 0.45 / 20);
+  auto run = [&](double polish) {
+    EvolvingMesh e = start;
+    RelaxOptions options;
+    options.iterations = 1;
+    options.over_relaxation = 0.01;
+    options.sliver_guard_deg = 0.0;
+    options.polish_below_deg = polish;
+    const RelaxStats stats = relax(e, r, options);
+    expect_on_reference(e, r);
+    EXPECT_EQ(inverted_faces(e, r), 0);
+    EXPECT_TRUE(e.mesh.check().empty());
+    return std::pair{quality(e), stats.polished};
+  };
+  const auto [plain, none] = run(0.0);
+  const auto [polished, moves] = run(30.0);
+  EXPECT_EQ(none, 0U);
+  EXPECT_GT(moves, 10U);
+  ASSERT_LT(plain.min_angle, 20.0);
+  EXPECT_GT(polished.min_angle, plain.min_angle + 5.0) << plain.min_angle << " -> " << polished.min_angle;
+  EXPECT_GT(polished.mean_min_angle, plain.mean_min_angle);
+}
+
 // The CVT weight ρ = d² keeps an areal vertex density ∝ d (ALGORITHM.md §9): a start sampled
 // twice as densely where d = 2 keeps its ratio, while ρ = d lets it drift towards √2 and a
 // uniform weight towards 1.
@@ -376,6 +425,14 @@ TEST(Relax, RejectsBadInput) {
   RelaxOptions bad_threads;
   bad_threads.threads = -2;
   EXPECT_THROW(relax(e, r, bad_threads), InvalidOptions);
+  for (double angle : {-1.0, 60.0, std::nan("")}) {
+    RelaxOptions bad_guard;
+    bad_guard.sliver_guard_deg = angle;
+    EXPECT_THROW(relax(e, r, bad_guard), InvalidOptions) << angle;
+    RelaxOptions bad_polish;
+    bad_polish.polish_below_deg = angle;
+    EXPECT_THROW(relax(e, r, bad_polish), InvalidOptions) << angle;
+  }
   for (double omega : {0.0, -1.0, 2.0, std::nan("")}) {
     RelaxOptions bad_omega;
     bad_omega.over_relaxation = omega;
