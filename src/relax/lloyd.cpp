@@ -494,7 +494,9 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
   using Clock = std::chrono::steady_clock;
   validate(mesh, reference, options);
   RelaxStats stats;
-  const auto relocator = relaxation::make_relocator(options.relocation, reference);
+  relaxation::RelocatorOptions relocator_options;
+  relocator_options.patch_cache_bytes = options.patch_cache_mb << 20U;
+  const auto relocator = relaxation::make_relocator(options.relocation, reference, relocator_options);
   WorkerPool pool(options.threads);
   std::vector<Workspace> workspaces(static_cast<std::size_t>(pool.size()));
 
@@ -631,7 +633,10 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
     stats.mean_step_over_edge = moved > 0 ? step_sum / static_cast<double>(moved) : 0.0;
     stats.seconds_lloyd += std::chrono::duration<double>(Clock::now() - t0).count();
     stats.iterations_done = it + 1;
-    if (options.progress && !options.progress(it + 1, options.iterations)) return stats;
+    if (options.progress && !options.progress(it + 1, options.iterations)) {
+      stats.relocation = relocator->stats();
+      return stats;
+    }
   }
   if (options.flip_between_iterations && options.iterations > 0) flip();
   if (options.polish_below_deg > 0.0 && options.iterations > 0) {
@@ -664,6 +669,7 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
       if (options.flip_between_iterations) flip();
     }
   }
+  stats.relocation = relocator->stats();
   return stats;
 }
 
