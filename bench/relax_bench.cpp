@@ -259,6 +259,17 @@ int main(int argc, char** argv) {
         fmt::print("  hausdorff {:.3e} of the bbox diagonal (metro {:.3e}), forward {:.3e} backward {:.3e}\n",
                    d.relative_hausdorff, d.metro_relative_hausdorff, d.forward_max / d.diagonal,
                    d.backward_max / d.diagonal);
+        // Where the input is farthest from the result (the backward Hausdorff side, at vertices).
+        const TriangleBvh bvh(mesh);
+        std::vector<std::pair<double, Index>> far;
+        for (Index v = 0; v < input.positions.size(); ++v) far.push_back({bvh.closest(input.positions[v]).distance, v});
+        std::partial_sort(far.begin(), far.begin() + std::min<std::size_t>(3, far.size()), far.end(),
+                          [](const auto& a, const auto& b) { return a.first > b.first; });
+        for (std::size_t k = 0; k < 3 && k < far.size(); ++k) {
+          const Vec3& p = input.positions[far[k].second];
+          fmt::print("  input vertex {} at ({:.4f}, {:.4f}, {:.4f}) is {:.3e} of the diagonal from the result\n",
+                     far[k].second, p.x, p.y, p.z, far[k].first / d.diagonal);
+        }
       }
       if (!out.empty() && threads == thread_counts.front()) write_mesh(out, mesh);
     }

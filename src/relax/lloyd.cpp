@@ -35,7 +35,7 @@ using relaxation::WorkerPool;
 
 // Vertices per task. Fixed (not derived from the thread count): the per-chunk partial sums are
 // added in chunk order, so the statistics are the same for any number of threads.
-constexpr std::size_t kChunk = 64;
+constexpr std::size_t kChunk = 32;
 // Centroids closer than this fraction of the mean spoke length are not worth a relocation.
 constexpr double kStationary = 1e-6;
 // A triangle "agrees" with R when its normal has a clearly positive component along the
