@@ -180,7 +180,8 @@ Command add_remesh_command(CLI::App& parent) {
       ->check(CLI::NonNegativeNumber);
   app->add_option("--relocation", args->relocation,
                   "How relaxed vertices return onto the input: 'trace' (straightest paths; deterministic, no memory) "
-                  "or 'patch' (the paper's mean-value-parametrised patches with a cache)")
+                  "or 'patch' (the paper's mean-value-parametrised patches with a cache; slower, and the output can "
+                  "then depend on --threads)")
       ->capture_default_str()
       ->check(CLI::IsMember({"trace", "patch"}));
   app->add_option("--patch-cache-mb", args->patch_cache_mb,
