@@ -19,7 +19,8 @@ int main() {
                    result.mesh.num_vertices());
       return 1;
     }
-    std::printf("consumer: remeshed %zu -> %zu vertices\n", sphere.num_vertices(), result.mesh.num_vertices());
+    std::printf("consumer: remeshed %zu -> %zu vertices\n", sphere.num_vertices(),
+                result.mesh.num_vertices());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "consumer: %s\n", e.what());
     return 1;
