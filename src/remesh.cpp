@@ -96,6 +96,11 @@ RemeshResult remesh(const TriangleMesh& input, const RemeshOptions& options) {
   relax_options.density_exponent = options.density_exponent;
   relax_options.relocation = options.relocation;
   relax_options.patch_cache_mb = options.patch_cache_mb;
+  switch (options.feature_relaxation) {
+    case FeatureRelaxation::frozen: relax_options.feature_relaxation = relaxation::FeatureRelaxation::frozen; break;
+    case FeatureRelaxation::line: relax_options.feature_relaxation = relaxation::FeatureRelaxation::line; break;
+    case FeatureRelaxation::surface: relax_options.feature_relaxation = relaxation::FeatureRelaxation::surface; break;
+  }
   if (options.progress) {
     relax_options.progress = [&](int iteration, int total) {
       return options.progress("relax", total > 0 ? static_cast<double>(iteration) / total : 1.0);
@@ -108,6 +113,8 @@ RemeshResult remesh(const TriangleMesh& input, const RemeshOptions& options) {
   result.relax.moves = relax_stats.moves;
   result.relax.skipped = relax_stats.skipped;
   result.relax.mean_step = relax_stats.mean_step_over_edge;
+  result.relax.feature_movable = relax_stats.feature_movable;
+  result.relax.feature_moves = relax_stats.feature_moves;
   result.relax.relocation = options.relocation;
   result.relax.cache_hits = relax_stats.relocation.cache_hits;
   result.relax.cache_misses = relax_stats.relocation.cache_misses;

@@ -39,6 +39,7 @@ struct RemeshArgs {
   std::string feature_edges;
   std::string write_features;
   std::string relocation = "trace";
+  std::string feature_relaxation = "surface";
   std::size_t patch_cache_mb = RemeshOptions{}.patch_cache_mb;
   double feature_tolerance = RemeshOptions{}.feature_tolerance;
   double min_feature_length = 0.0;
@@ -70,6 +71,9 @@ int run_remesh(const RemeshArgs& args) {
   options.corner_angle_deg = args.corner_angle;
   options.relocation = args.relocation == "patch" ? RelocationMethod::patch : RelocationMethod::trace;
   options.patch_cache_mb = args.patch_cache_mb;
+  options.feature_relaxation = args.feature_relaxation == "line"      ? FeatureRelaxation::line
+                               : args.feature_relaxation == "surface" ? FeatureRelaxation::surface
+                                                                      : FeatureRelaxation::frozen;
   options.feature_tolerance = args.feature_tolerance;
   options.min_feature_length = args.min_feature_length;
   options.density_exponent = args.density_exponent;
@@ -172,6 +176,13 @@ Command add_remesh_command(CLI::App& parent) {
       ->check(CLI::ExistingFile);
   app->add_option("--write-features", args->write_features,
                   "Write the result's feature edges (creases and boundary) to this file, in the --feature-edges format");
+  app->add_option("--feature-relaxation", args->feature_relaxation,
+                  "How feature (crease and boundary) vertices move in relaxation: 'frozen' (they stay where "
+                  "resampling put them, as in the paper), 'line' (1D Lloyd along their input feature line) or "
+                  "'surface' (along the line, by the tangential part of their surface Voronoi cell's centroid). "
+                  "Feature vertices always stay exactly on their input line, in order; corners never move")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"frozen", "line", "surface"}));
   add_density_options(app, args->density, "uniform");
   app->add_option("--density-exponent", args->density_exponent,
                   "Lloyd relaxation weights the Voronoi cells by density^E; 2 keeps the vertex density proportional "

@@ -64,6 +64,9 @@ void print_summary(const RunSummary& s) {
              r.resample.budget_removals, r.resample.flips);
   fmt::print("  relax    {} iterations, {} moves, {} refused, {} flips, last mean step {:.2e} edge\n",
              r.relax.iterations, r.relax.moves, r.relax.skipped, r.relax.flips, r.relax.mean_step);
+  if (r.relax.feature_movable > 0)
+    fmt::print("  features {} of {} feature vertices moved along their lines ({} moves)\n", r.relax.feature_movable,
+               r.feature_vertices, r.relax.feature_moves);
   if (r.relax.relocation == RelocationMethod::patch && r.relax.cache_hits + r.relax.cache_misses > 0) {
     const std::size_t lookups = r.relax.cache_hits + r.relax.cache_misses;
     fmt::print("  patches  {} hits, {} misses ({:.1f}% hit), {} evictions, peak {:.1f} MiB, {} failed\n",
@@ -143,7 +146,9 @@ void write_json_report(const std::string& path, const RunSummary& s) {
                 {"refused", r.relax.skipped},
                 {"flips", r.relax.flips},
                 {"last_mean_step_over_edge", r.relax.mean_step},
-                {"relocation", r.relax.relocation == RelocationMethod::patch ? "patch" : "trace"}};
+                {"relocation", r.relax.relocation == RelocationMethod::patch ? "patch" : "trace"},
+                {"feature_vertices_movable", r.relax.feature_movable},
+                {"feature_moves", r.relax.feature_moves}};
   if (r.relax.relocation == RelocationMethod::patch) {
     j["relax"]["patch_cache"] = {{"hits", r.relax.cache_hits},
                                  {"misses", r.relax.cache_misses},

@@ -27,6 +27,13 @@ enum class RelocationMethod {
   patch,  //!< the paper's parametrised patches (mean value coordinates) with a patch cache
 };
 
+//! How feature (crease and boundary) vertices move during relaxation.
+enum class FeatureRelaxation {
+  frozen,   //!< they stay where resampling put them (the paper)
+  line,     //!< 1D Lloyd along the input feature polyline: centroid of the 1D Voronoi cell
+  surface,  //!< along the polyline by the tangential part of their surface Voronoi cell's centroid
+};
+
 struct RemeshOptions {
   std::size_t target_vertices = 0;  //!< N, the exact vertex count of the result (required)
   int iterations = 100;             //!< Lloyd iterations (paper: 100)
@@ -51,6 +58,10 @@ struct RemeshOptions {
   //! extra feature samples make poor triangles next to them.
   double feature_tolerance = 0.0;
   RelocationMethod relocation = RelocationMethod::trace;  //!< see RelocationMethod
+  //! Whether and how feature vertices move along their input feature line (they always stay
+  //! exactly on it, in order, and corners never move). `surface` is the default because it gives
+  //! the better triangles next to creases (README, "Feature vertices in relaxation").
+  FeatureRelaxation feature_relaxation = FeatureRelaxation::surface;
   //! Patch relocation: the cache memory (MiB) above which the 20% least recently used patches
   //! are evicted (paper: 256). With a shared cache the result can depend on the thread count.
   std::size_t patch_cache_mb = 256;
@@ -81,6 +92,8 @@ struct RelaxReport {
   std::size_t moves = 0;          //!< vertex moves over all iterations
   std::size_t skipped = 0;        //!< moves refused (no valid cell, or it would fold a triangle)
   double mean_step = 0.0;         //!< mean move of the last iteration, relative to the mean edge length
+  std::size_t feature_movable = 0;  //!< feature vertices free to move along their line (not frozen)
+  std::size_t feature_moves = 0;    //!< their moves over all iterations
   RelocationMethod relocation = RelocationMethod::trace;
   std::size_t cache_hits = 0;        //!< patch relocation: moves served by a cached patch
   std::size_t cache_misses = 0;      //!< patch relocation: patches built

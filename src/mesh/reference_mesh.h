@@ -18,8 +18,8 @@ constexpr int edge_of(Index fe) { return static_cast<int>(fe % 3); }
 
 //! A backbone of the feature skeleton (paper §3.1): a chain of feature edges. Open backbones run
 //! from a corner to a corner (possibly the same one); closed backbones are loops without corners
-//! (their last vertex connects back to the first). Each edge is also given as the face edge
-//! 3f+i of R that runs from vertices[k] to vertices[k+1] (on a boundary, the only one).
+//! (their last vertex connects back to the first). Each edge is also given as a face edge 3f+i
+//! of R between vertices[k] and vertices[k+1], in either direction (on a boundary, the only one).
 struct Backbone {
   std::vector<Index> vertices;
   std::vector<Index> edges;  //!< edges.size() == vertices.size() - 1 (open) or vertices.size() (closed)

@@ -21,6 +21,7 @@
 #include "relax/delaunay_pass.h"
 #include "relax/fast_trig.h"
 #include "relax/ring_flattening.h"
+#include "relax/triangle_guards.h"
 #include "relax/voronoi_cell.h"
 #include "relax/worker_pool.h"
 
@@ -31,6 +32,9 @@ namespace {
 using relaxation::CellStatus;
 using relaxation::CellWorkspace;
 using relaxation::FlatRing;
+using relaxation::agrees_with_reference;
+using relaxation::kAgree;
+using relaxation::min_angle_sin2;
 using relaxation::WorkerPool;
 
 // Vertices per task. Fixed (not derived from the thread count): the per-chunk partial sums are
@@ -38,36 +42,12 @@ using relaxation::WorkerPool;
 constexpr std::size_t kChunk = 32;
 // Centroids closer than this fraction of the mean spoke length are not worth a relocation.
 constexpr double kStationary = 1e-6;
-// A triangle "agrees" with R when its normal has a clearly positive component along the
-// reference normals: dot(N, n_ref) > kAgree · (longest edge)² · |n_ref|.
-constexpr double kAgree = 1e-10;
 constexpr std::uint16_t kNoColor = 0xFFFF;
 // Repair passes after the last iteration (each followed by Delaunay flips).
 constexpr int kPolishPasses = 4;
 constexpr int kPolishDirections = 8;
 
 enum class Outcome : std::uint8_t { fixed, moved, skipped, stationary, folded };
-
-// Written without square roots: dot > 0 and dot² > kAgree² · l2² · |n_ref|².
-bool agrees_with_reference(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& reference_normal) {
-  const Vec3 ab = b - a, ac = c - a;
-  const double d = dot(cross(ab, ac), reference_normal);
-  if (!(d > 0.0)) return false;
-  const Vec3 bc = c - b;
-  const double l2 = std::max({squared_norm(ab), squared_norm(bc), squared_norm(ac)});
-  const double rn2 = squared_norm(reference_normal);
-  if (!(l2 > 0.0) || !(rn2 > 0.0)) return false;
-  return d * d > (kAgree * kAgree) * (l2 * l2) * rn2;
-}
-
-// sin² of the smallest angle of the triangle (a, b, c); 0 for degenerate triangles.
-double min_angle_sin2(const Vec3& a, const Vec3& b, const Vec3& c) {
-  const double lab = squared_norm(b - a), lbc = squared_norm(c - b), lca = squared_norm(a - c);
-  const double longest = std::max({lab, lbc, lca});
-  const double middle = lab + lbc + lca - longest - std::min({lab, lbc, lca});
-  const double p = longest * middle;
-  return p > 0.0 ? squared_norm(cross(b - a, c - a)) / p : 0.0;
-}
 
 struct Workspace {
   std::vector<Index> ring;
@@ -561,6 +541,17 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
   }
   std::vector<ChunkStats> chunk_stats;
 
+  std::optional<relaxation::FeatureRelaxer> feature_relaxer;
+  std::vector<Index> feature_moved;
+  relaxation::FeatureStepOptions feature_step;
+  if (options.feature_relaxation != relaxation::FeatureRelaxation::frozen) {
+    feature_relaxer.emplace(mesh, reference, options.feature_relaxation);
+    stats.feature_movable = feature_relaxer->movable();
+    feature_step.line_omega = options.over_relaxation;
+    feature_step.density_exponent = options.density_exponent;
+    feature_step.sliver_sin2 = kernel.sliver_sin2;
+  }
+
   for (int it = 0; it < options.iterations; ++it) {
     if (options.flip_between_iterations) flip();
     const auto t0 = Clock::now();
@@ -619,6 +610,14 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
       mesh.refs.swap(next_refs);
       mesh.positions.swap(next_positions);
       if (!constant_density) update_rho();
+    }
+    if (feature_relaxer) {
+      // Serial, after the surface vertices: few vertices, and no order that depends on threads.
+      feature_moved.clear();
+      feature_relaxer->step(mesh, feature_step, feature_moved);
+      stats.feature_moves += feature_moved.size();
+      if (!constant_density)
+        for (Index v : feature_moved) rho[v] = weight(mesh.refs[v]);
     }
     std::size_t moved = 0;
     double step_sum = 0.0;

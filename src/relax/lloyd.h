@@ -9,6 +9,7 @@
 
 #include "mesh/evolving_mesh.h"
 #include "mesh/reference_mesh.h"
+#include "relax/feature_lloyd.h"
 #include "relax/relocator.h"
 
 namespace isoremesh {
@@ -57,6 +58,9 @@ struct RelaxOptions {
   //! ring centroid, halfway to either) widens the smallest angle of their fan most; up to 4 such
   //! passes, each followed by Delaunay flips. 0 turns it off.
   double polish_below_deg = 30.0;
+  //! How feature (crease and boundary) vertices move: frozen as in the paper, or along their
+  //! input backbone polyline after each iteration (relax/feature_lloyd.h).
+  relaxation::FeatureRelaxation feature_relaxation = relaxation::FeatureRelaxation::frozen;
   //! Called after each iteration with (iterations done, total); return false to stop early.
   std::function<bool(int iteration, int total)> progress;
 };
@@ -73,6 +77,8 @@ struct RelaxStats {
   std::size_t rejected_folds = 0;      //!< moves undone because they would invert a triangle (part of skipped)
   double mean_step_over_edge = 0;      //!< mean |v*| / mean spoke length over the moved vertices
   std::size_t polished = 0;            //!< repair moves after the last iteration (polish_below_deg)
+  std::size_t feature_movable = 0;     //!< feature vertices that may move along their backbone
+  std::size_t feature_moves = 0;       //!< their moves, summed over the iterations
   relaxation::RelocatorStats relocation;  //!< patch cache counters at the end (zero for tracing)
 };
 
