@@ -89,6 +89,19 @@ SurfacePoint ReferenceMesh::vertex_point(Index v) const {
   return p;
 }
 
+SurfacePoint ReferenceMesh::to_input(const SurfacePoint& p) const {
+  SurfacePoint q;
+  q.face = input_face[p.face];
+  if (input_corner_bary.empty()) {
+    q.bary = p.bary;
+    return q;
+  }
+  const auto& c = input_corner_bary[p.face];
+  for (std::size_t m = 0; m < 3; ++m)
+    q.bary[m] = p.bary[0] * c[0][m] + p.bary[1] * c[1][m] + p.bary[2] * c[2][m];
+  return q;
+}
+
 void ReferenceMesh::permute(const std::vector<Index>& face_order, const std::vector<Index>& vertex_order) {
   const Index nf = num_faces();
   const Index nv = num_vertices();
@@ -115,6 +128,7 @@ void ReferenceMesh::permute(const std::vector<Index>& face_order, const std::vec
   std::vector<Vec3> old_normals = face_normals;
   std::vector<double> old_areas = face_areas;
   std::vector<Index> old_input_face = input_face;
+  const auto old_corner_bary = input_corner_bary;
   for (Index k = 0; k < nf; ++k) {
     const Index o = face_order[k];
     for (int i = 0; i < 3; ++i) {
@@ -126,6 +140,7 @@ void ReferenceMesh::permute(const std::vector<Index>& face_order, const std::vec
     face_normals[k] = old_normals[o];
     face_areas[k] = old_areas[o];
     input_face[k] = old_input_face[o];
+    if (!old_corner_bary.empty()) input_corner_bary[k] = old_corner_bary[o];
   }
 }
 

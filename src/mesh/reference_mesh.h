@@ -53,6 +53,9 @@ struct ReferenceMesh {
   //! for each reference vertex the input vertex.
   std::vector<Index> input_face;
   std::vector<Index> input_vertex;
+  //! Sliced references only (ALGORITHM.md §11), else empty: the barycentric coordinates of the
+  //! three corners of face f in its input face input_face[f] (a sliced face lies inside it).
+  std::vector<std::array<std::array<double, 3>, 3>> input_corner_bary;
   double bbox_diagonal = 0.0;
 
   //! Builds positions, faces, adjacency, face normals and areas, and the bounding box from a
@@ -76,6 +79,10 @@ struct ReferenceMesh {
     const Triangle& t = faces[p.face];
     return p.bary[0] * density[t[0]] + p.bary[1] * density[t[1]] + p.bary[2] * density[t[2]];
   }
+  //! The same point as a reference into the input face it lies in (input_face, and the
+  //! barycentric coordinates composed with input_corner_bary when R is sliced). A coordinate
+  //! that is exactly 1 at an input corner stays exactly 1.
+  [[nodiscard]] SurfacePoint to_input(const SurfacePoint& p) const;
   //! The surface point of vertex v (an identity reference into one incident face).
   [[nodiscard]] SurfacePoint vertex_point(Index v) const;
 

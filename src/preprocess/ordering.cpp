@@ -77,11 +77,14 @@ std::vector<Index> locality_vertex_order(const std::vector<Triangle>& faces, Ind
   return first_appearance(optimized, num_vertices);
 }
 
-ReferenceMesh preprocess(const TriangleMesh& input, const PreprocessOptions& options, std::string_view name) {
+ReferenceMesh preprocess(const TriangleMesh& input, const PreprocessOptions& options, std::string_view name,
+                         SliceStats* slice_stats) {
   ReferenceMesh reference = ReferenceMesh::build(input);
   tag_feature_edges(reference, options.features, name);
-  compute_vertex_normals(reference);
   reference.density = density_field(reference, options.density, name);  // before reordering: input ids
+  // Slicing carries the features and the density (interpolated: curvature on needles is noisy).
+  if (options.slice.spacing > 0.0) reference = slice_mesh(reference, options.slice, slice_stats);
+  compute_vertex_normals(reference);
   if (options.reorder) reorder_for_locality(reference, options.tipsify_cache);
   reference.skeleton = build_skeleton(reference, options.features.corner_angle_deg);
   if (options.features.min_backbone_length > 0.0 &&

@@ -6,6 +6,7 @@
 #include "isoremesh/density.h"
 #include "mesh/reference_mesh.h"
 #include "preprocess/features.h"
+#include "preprocess/slicing.h"
 
 namespace isoremesh {
 
@@ -14,6 +15,9 @@ struct PreprocessOptions {
   unsigned tipsify_cache = 24;   //!< FIFO cache size of Tipsify (ALGORITHM.md §4; [A] uses 24)
   FeatureOptions features;       //!< crease detection and user edges (vertex ids of the input)
   DensityOptions density;        //!< the density field (§3.1); user values per vertex of the input
+  //! Mesh slicing (ALGORITHM.md §11), off unless slice.spacing > 0: after feature extraction and
+  //! the density on the input, before normals and reordering; the sliced mesh becomes R.
+  SliceOptions slice;
 };
 
 //! Angle-weighted pseudo-normals [Thürmer & Wüthrich 98], ALGORITHM.md §1.
@@ -28,8 +32,9 @@ std::vector<Index> reorder_for_locality(ReferenceMesh& reference, unsigned cache
 std::vector<Index> locality_vertex_order(const std::vector<Triangle>& faces, Index num_vertices,
                                          unsigned cache_size = 24);
 
-//! The whole pre-processing stage for a validated input mesh.
+//! The whole pre-processing stage for a validated input mesh. `slice_stats`, if given, receives
+//! what slicing did (left untouched when slicing is off).
 ReferenceMesh preprocess(const TriangleMesh& input, const PreprocessOptions& options = {},
-                         std::string_view name = "input");
+                         std::string_view name = "input", SliceStats* slice_stats = nullptr);
 
 }  // namespace isoremesh
