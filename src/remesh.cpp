@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 
 #include "isoremesh/errors.h"
 #include "isoremesh/validate.h"
@@ -45,6 +46,8 @@ RemeshResult remesh(const TriangleMesh& input, const RemeshOptions& options) {
   if (options.iterations < 0) throw InvalidOptions("the number of Lloyd iterations must not be negative");
   if (!(options.feature_tolerance >= 0.0)) throw InvalidOptions("the feature tolerance must be non-negative");
   if (!(options.density_exponent >= 0.0)) throw InvalidOptions("the density exponent must be non-negative");
+  if (options.slice && !(options.slice_spacing > 0.0 && std::isfinite(options.slice_spacing)))
+    throw InvalidOptions("the slicing grid spacing must be positive");
   RemeshResult result;
   StageClock clock(result.timings);
 
@@ -73,9 +76,39 @@ RemeshResult remesh(const TriangleMesh& input, const RemeshOptions& options) {
     preprocess_options.density.values = std::move(mesh.vertex_properties[density_key]);
     mesh.vertex_properties.erase(density_key);
   }
-  const ReferenceMesh reference = preprocess(mesh, preprocess_options, options.input_name);
-  result.density = density_stats(reference.density, options.density.mode);
+  if (options.slice) {
+    double area = 0.0;
+    for (const Triangle& t : mesh.faces) {
+      const Vec3& a = mesh.positions[t[0]];
+      area += 0.5 * norm(cross(mesh.positions[t[1]] - a, mesh.positions[t[2]] - a));
+    }
+    preprocess_options.slice.spacing = slice_spacing_for_budget(area, options.target_vertices, options.slice_spacing);
+  }
+  SliceStats slice_stats;
+  const ReferenceMesh reference = preprocess(mesh, preprocess_options, options.input_name, &slice_stats);
+  if (options.slice) {
+    // The density statistics stay over the input's vertices, not the interpolated cut points.
+    std::vector<double> input_density;
+    input_density.reserve(reference.num_vertices());
+    for (Index v = 0; v < reference.num_vertices(); ++v)
+      if (reference.input_vertex[v] != kInvalidIndex) input_density.push_back(reference.density[v]);
+    result.density = density_stats(input_density, options.density.mode);
+  } else {
+    result.density = density_stats(reference.density, options.density.mode);
+  }
   clock.done("pre-process");
+  if (options.slice) {
+    // Slicing runs inside pre-processing; report it as a stage of its own.
+    result.timings.back().seconds = std::max(0.0, result.timings.back().seconds - slice_stats.seconds);
+    result.timings.push_back({"slice", slice_stats.seconds});
+    result.slice = {true,
+                    slice_stats.spacing,
+                    slice_stats.faces_before,
+                    slice_stats.faces_after,
+                    slice_stats.vertices_before,
+                    slice_stats.vertices_after,
+                    slice_stats.edges_cut};
+  }
 
   report_progress(options, "resample", 0.0);
   ResampleOptions resample_options;
@@ -118,10 +151,14 @@ RemeshResult remesh(const TriangleMesh& input, const RemeshOptions& options) {
 
   result.mesh = evolving.to_triangle_mesh();
   result.surface_points.resize(evolving.refs.size());
-  for (std::size_t v = 0; v < evolving.refs.size(); ++v) {
-    result.surface_points[v] = evolving.refs[v];
-    result.surface_points[v].face = reference.input_face[evolving.refs[v].face];
-  }
+  for (std::size_t v = 0; v < evolving.refs.size(); ++v)
+    result.surface_points[v] = reference.to_input(evolving.refs[v]);
+  // A sliced R's faces lie inside the input's: the output vertices are re-evaluated on the input
+  // faces (a round-off change) so that each is its surface point on the input bit for bit, as
+  // without slicing; corners and feature points keep their exact zero and unit coordinates.
+  if (options.slice)
+    for (std::size_t v = 0; v < result.surface_points.size(); ++v)
+      result.mesh.positions[v] = evaluate(mesh, result.surface_points[v]);
   for (Index h = 0; h < evolving.mesh.halfedges_size(); h += 2) {
     if (evolving.mesh.is_deleted_halfedge(h) || !evolving.mesh.is_feature_edge(h)) continue;
     const Index a = evolving.mesh.from_vertex(h), b = evolving.mesh.to_vertex(h);

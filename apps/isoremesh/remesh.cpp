@@ -43,6 +43,8 @@ struct RemeshArgs {
   double feature_tolerance = RemeshOptions{}.feature_tolerance;
   double min_feature_length = 0.0;
   double density_exponent = 2.0;
+  bool slice = false;
+  double slice_spacing = RemeshOptions{}.slice_spacing;
   DensityArgs density;
 };
 
@@ -73,6 +75,8 @@ int run_remesh(const RemeshArgs& args) {
   options.feature_tolerance = args.feature_tolerance;
   options.min_feature_length = args.min_feature_length;
   options.density_exponent = args.density_exponent;
+  options.slice = args.slice;
+  options.slice_spacing = args.slice_spacing;
   options.density = make_density_options(args.density, input, args.input, "uniform");
   if (!args.feature_edges.empty()) options.feature_edges = read_feature_edges(args.feature_edges);
   if (show_progress) {
@@ -188,6 +192,13 @@ Command add_remesh_command(CLI::App& parent) {
                   "With --relocation patch: cache memory in MiB above which the 20% least recently used patches "
                   "are evicted")
       ->capture_default_str();
+  app->add_flag("--slice", args->slice,
+                "Slice the input with a regular grid of planes before remeshing (for CAD tessellations with long "
+                "skinny triangles; the surface is unchanged, the patches of relocation come out rounder)");
+  app->add_option("--slice-spacing", args->slice_spacing,
+                  "With --slice: the grid spacing as a multiple of the target edge length (from N and the area)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   app->add_option("--report", args->report, "Write a JSON report (timings, counts, quality) to this file");
   app->add_flag("--hausdorff", args->hausdorff,
                 "Also measure the two-sided Hausdorff distance to the input (Metro-style sampling)");

@@ -59,6 +59,10 @@ void print_summary(const RunSummary& s) {
     fmt::print("  density  {} : min {:.3g}  p5 {:.3g}  median {:.3g}  p95 {:.3g}  max {:.3g}  (max/min {:.3g})\n",
                r.density.mode == DensityMode::curvature ? "curvature" : "user", r.density.min, r.density.p05,
                r.density.p50, r.density.p95, r.density.max, r.density.ratio());
+  if (r.slice.enabled)
+    fmt::print("  slice    {} faces -> {}, {} vertices -> {}, {} edges cut, grid spacing {:.4g}\n",
+               r.slice.faces_before, r.slice.faces_after, r.slice.vertices_before, r.slice.vertices_after,
+               r.slice.edges_cut, r.slice.spacing);
   fmt::print("  resample {} samples, {} original vertices removed, {} kept, {} budget removals, {} flips\n",
              r.resample.surface_samples, r.resample.old_vertices_removed, r.resample.old_vertices_kept,
              r.resample.budget_removals, r.resample.flips);
@@ -132,6 +136,14 @@ void write_json_report(const std::string& path, const RunSummary& s) {
                   {"ratio", r.density.ratio()},
                   {"percentiles", {{"5", r.density.p05}, {"25", r.density.p25}, {"50", r.density.p50},
                                    {"75", r.density.p75}, {"95", r.density.p95}}}};
+  if (r.slice.enabled) {
+    j["slice"] = {{"spacing", r.slice.spacing},
+                  {"faces_before", r.slice.faces_before},
+                  {"faces_after", r.slice.faces_after},
+                  {"vertices_before", r.slice.vertices_before},
+                  {"vertices_after", r.slice.vertices_after},
+                  {"edges_cut", r.slice.edges_cut}};
+  }
   j["resample"] = {{"surface_samples", r.resample.surface_samples},
                    {"feature_samples", r.resample.feature_samples},
                    {"old_vertices_removed", r.resample.old_vertices_removed},

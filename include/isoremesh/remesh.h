@@ -54,6 +54,13 @@ struct RemeshOptions {
   //! Patch relocation: the cache memory (MiB) above which the 20% least recently used patches
   //! are evicted (paper: 256). With a shared cache the result can depend on the thread count.
   std::size_t patch_cache_mb = 256;
+  //! Mesh slicing (ALGORITHM.md §11, [Botsch & Kobbelt 2001]) before parametrisation, for CAD
+  //! tessellations with long skinny triangles: the input is cut by the planes of a regular grid
+  //! and each face re-triangulated, without changing the surface. Off by default.
+  bool slice = false;
+  //! The slicing grid spacing as a multiple of the target edge length h = sqrt(2A / (√3·N)) of
+  //! N vertices in equilateral triangles over the input's area A.
+  double slice_spacing = 1.5;
   std::string input_name = "input"; //!< how error messages name the input (e.g. its file name)
   ProgressCallback progress;        //!< optional
 };
@@ -89,9 +96,20 @@ struct RelaxReport {
   std::size_t patch_failures = 0;    //!< patch relocation: patches that could not be built (vertex stayed)
 };
 
+struct SliceReport {
+  bool enabled = false;
+  double spacing = 0.0;  //!< the absolute grid spacing
+  std::size_t faces_before = 0;
+  std::size_t faces_after = 0;
+  std::size_t vertices_before = 0;
+  std::size_t vertices_after = 0;
+  std::size_t edges_cut = 0;  //!< input edges that were cut at least once
+};
+
 struct RemeshResult {
   TriangleMesh mesh;
-  //! For each output vertex, its point on the input mesh (input face index + barycentric).
+  //! For each output vertex, its point on the input mesh (input face index + barycentric), also
+  //! with slicing (a sliced face lies inside its input face, so the map back is exact to round-off).
   std::vector<SurfacePoint> surface_points;
   //! The feature edges of the result (creases and boundary), as vertex pairs (a < b), sorted.
   std::vector<std::array<Index, 2>> feature_edges;
@@ -100,6 +118,7 @@ struct RemeshResult {
   std::vector<std::string> warnings;
   ResampleReport resample;
   RelaxReport relax;
+  SliceReport slice;
   DensityStats density;  //!< the density field over the input's vertices
 };
 

@@ -70,6 +70,52 @@ TEST(Remesh, CubeWithFeatures) {
   EXPECT_EQ(corners, 8u);
 }
 
+TEST(Remesh, SlicedCadCylinderWithFeatures) {
+  // A CAD-style tessellation: one ring of needles (height 3, width 0.13) and fans of slivers on
+  // the caps. Slicing must keep the exact count, the topology, the crease circles and the surface
+  // points on the input faces (checked bit for bit in check_run).
+  const TriangleMesh input = shapes::capped_cylinder(1.0, 3.0, 48, 1, 1);
+  for (const RelocationMethod relocation : {RelocationMethod::trace, RelocationMethod::patch}) {
+    SCOPED_TRACE(relocation == RelocationMethod::trace ? "trace" : "patch");
+    RemeshOptions options;
+    options.feature_angle_deg = 40.0;
+    options.slice = true;
+    options.relocation = relocation;
+    options.threads = 1;
+    const RemeshResult r = check_run(input, 1200, {48.0, 20.0}, options);
+    EXPECT_TRUE(r.slice.enabled);
+    EXPECT_EQ(r.slice.faces_before, input.num_faces());
+    EXPECT_GT(r.slice.faces_after, 4 * input.num_faces());
+    EXPECT_GT(r.slice.edges_cut, 0u);
+    bool timed = false;
+    for (const auto& t : r.timings) timed = timed || t.stage == "slice";
+    EXPECT_TRUE(timed);
+    // Every feature vertex lies on a crease circle (|z| = 1.5) of the input.
+    std::size_t on_circles = 0;
+    for (const auto& e : r.feature_edges)
+      for (const Index v : e) {
+        EXPECT_NEAR(std::abs(r.mesh.positions[v].z), 1.5, 1e-12);
+        ++on_circles;
+      }
+    EXPECT_GT(on_circles, 100u);
+  }
+}
+
+TEST(Remesh, SlicingIsDeterministicAcrossThreadCounts) {
+  const TriangleMesh input = shapes::capped_cylinder(1.0, 3.0, 48, 1, 1);
+  RemeshOptions options;
+  options.target_vertices = 600;
+  options.iterations = 20;
+  options.feature_angle_deg = 40.0;
+  options.slice = true;
+  options.threads = 1;
+  const RemeshResult one = remesh(input, options);
+  options.threads = 2;
+  const RemeshResult two = remesh(input, options);
+  EXPECT_EQ(one.mesh.positions, two.mesh.positions);
+  EXPECT_EQ(one.mesh.faces, two.mesh.faces);
+}
+
 TEST(Remesh, DeterministicAcrossThreadCounts) {
   const TriangleMesh input = shapes::uv_torus(1.0, 0.35, 60, 30);
   RemeshOptions options;
@@ -89,6 +135,10 @@ TEST(Remesh, RejectsBadOptions) {
   EXPECT_THROW(remesh(shapes::icosphere(1), options), InvalidOptions);  // no target
   options.target_vertices = 3;
   EXPECT_THROW(remesh(shapes::icosphere(1), options), InvalidOptions);  // below a sphere's minimum
+  options.target_vertices = 100;
+  options.slice = true;
+  options.slice_spacing = 0.0;
+  EXPECT_THROW(remesh(shapes::icosphere(1), options), InvalidOptions);  // no grid spacing
 }
 
 }  // namespace
