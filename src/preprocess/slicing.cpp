@@ -106,12 +106,12 @@ class PolygonTriangulator {
 
   void legalize(std::uint32_t n) {
     if (tris_.size() < 2) return;
-    edge_tri_.clear();
+    edges_.reset(n);
     stack_.clear();
     for (std::uint32_t t = 0; t < tris_.size(); ++t)
       for (int j = 0; j < 3; ++j) {
         const std::uint32_t x = tris_[t][j], y = tris_[t][(j + 1) % 3];
-        edge_tri_[key(x, y)] = t;
+        edges_.set(x, y, t);
         if (x < y) stack_.push_back({x, y});
       }
     // Lawson flips terminate in exact arithmetic; the tolerance and this cap keep round-off from
@@ -120,22 +120,20 @@ class PolygonTriangulator {
     while (!stack_.empty() && budget > 0) {
       const auto [x, y] = stack_.back();
       stack_.pop_back();
-      const auto i1 = edge_tri_.find(key(x, y));
-      const auto i2 = edge_tri_.find(key(y, x));
-      if (i1 == edge_tri_.end() || i2 == edge_tri_.end()) continue;  // a boundary or flipped-away edge
-      const std::uint32_t t1 = i1->second, t2 = i2->second;
+      const std::uint32_t t1 = edges_.get(x, y), t2 = edges_.get(y, x);
+      if (t1 == kNone || t2 == kNone) continue;  // a boundary or flipped-away edge
       const std::uint32_t a = third(t1, x, y), b = third(t2, y, x);
       if (collinear(a, x, b) || collinear(b, y, a) || !in_circle(x, y, a, b)) continue;
       --budget;
       // (x, y, a) and (y, x, b) become (a, x, b) and (b, y, a).
       tris_[t1] = {a, x, b};
       tris_[t2] = {b, y, a};
-      edge_tri_.erase(i1);
-      edge_tri_.erase(key(y, x));
-      edge_tri_[key(x, b)] = t1;
-      edge_tri_[key(b, a)] = t1;
-      edge_tri_[key(y, a)] = t2;
-      edge_tri_[key(a, b)] = t2;
+      edges_.set(x, y, kNone);
+      edges_.set(y, x, kNone);
+      edges_.set(x, b, t1);
+      edges_.set(b, a, t1);
+      edges_.set(y, a, t2);
+      edges_.set(a, b, t2);
       for (const auto& e : {std::array{a, x}, std::array{x, b}, std::array{b, y}, std::array{y, a}})
         stack_.push_back({std::min(e[0], e[1]), std::max(e[0], e[1])});
     }
@@ -145,7 +143,42 @@ class PolygonTriangulator {
   std::vector<std::array<std::uint32_t, 3>> tris_;
   std::vector<std::uint32_t> succ_;
   std::vector<std::uint32_t> seg_tri_;
-  std::unordered_map<std::uint64_t, std::uint32_t> edge_tri_;
+  // Directed edge -> triangle: a dense table for the usual small polygons, a hash map for the
+  // rare long needles.
+  class EdgeMap {
+   public:
+    void reset(std::uint32_t n) {
+      n_ = n;
+      dense_ = n <= 256;
+      if (dense_) {
+        table_.assign(static_cast<std::size_t>(n) * n, kNone);
+      } else {
+        map_.clear();
+      }
+    }
+    void set(std::uint32_t a, std::uint32_t b, std::uint32_t t) {
+      if (dense_) {
+        table_[static_cast<std::size_t>(a) * n_ + b] = t;
+      } else if (t == kNone) {
+        map_.erase(key(a, b));
+      } else {
+        map_[key(a, b)] = t;
+      }
+    }
+    [[nodiscard]] std::uint32_t get(std::uint32_t a, std::uint32_t b) const {
+      if (dense_) return table_[static_cast<std::size_t>(a) * n_ + b];
+      const auto it = map_.find(key(a, b));
+      return it == map_.end() ? kNone : it->second;
+    }
+
+   private:
+    std::uint32_t n_ = 0;
+    bool dense_ = true;
+    std::vector<std::uint32_t> table_;
+    std::unordered_map<std::uint64_t, std::uint32_t> map_;
+  };
+  static constexpr std::uint32_t kNone = ~std::uint32_t{0};
+  EdgeMap edges_;
   std::vector<std::array<std::uint32_t, 2>> stack_;
 };
 
@@ -209,6 +242,8 @@ ReferenceMesh slice_mesh(const ReferenceMesh& reference, const SliceOptions& opt
       const Index v = R.faces[f][static_cast<std::size_t>((i + 1) % 3)];
       const Vec3& xu = R.positions[u];
       const Vec3& xv = R.positions[v];
+      const double length = distance(xu, xv);
+      if (length < options.min_cut_length * g) continue;
       ts.clear();
       for (int a = 0; a < 3; ++a) {
         const double first = std::ceil((std::min(xu[a], xv[a]) - origin[a]) / g);
@@ -223,7 +258,6 @@ ReferenceMesh slice_mesh(const ReferenceMesh& reference, const SliceOptions& opt
       }
       if (ts.empty()) continue;
       std::sort(ts.begin(), ts.end());
-      const double length = distance(xu, xv);
       double previous = 0.0;
       bool any = false;
       for (double t : ts) {

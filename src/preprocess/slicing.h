@@ -22,6 +22,11 @@ namespace isoremesh {
 struct SliceOptions {
   double spacing = 0.0;     //!< grid spacing g (absolute); <= 0: no slicing
   double tolerance = 1e-6;  //!< τ, relative to R's bounding-box diagonal
+  //! Edges shorter than this multiple of the spacing are not cut [R]. 0 (the default) cuts every
+  //! edge a plane crosses, as in ALGORITHM.md §11; 1 leaves the short edges of already fine
+  //! regions alone, but measured worse on the CAD meshes (more patch failures, worse minimum
+  //! angles on couplingdown), see the README.
+  double min_cut_length = 0.0;
 };
 
 struct SliceStats {
