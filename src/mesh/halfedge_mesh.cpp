@@ -3,8 +3,8 @@
 #include <fmt/core.h>
 
 #include <algorithm>
+#include <stdexcept>
 #include <string>
-#include <unordered_map>
 
 #include "isoremesh/errors.h"
 
@@ -357,23 +357,36 @@ bool HalfedgeMesh::replace_star(Index v, const std::vector<Triangle>& triangles)
   const std::size_t n_link = boundary ? n_faces + 1 : n_faces;
   if (n_link < 3 || triangles.size() != n_link - 2) return false;
 
-  // Rim half-edges w_i -> w_{i+1}, keyed by their directed vertex pair.
-  std::unordered_map<std::uint64_t, Index> rim;  // directed (x<<32|y) -> half-edge
-  rim.reserve(2 * n_link);
+  // Rim half-edges w_i -> w_{i+1}, keyed by their directed vertex pair. A star has a few dozen
+  // edges at most: sorted and linear flat arrays (reused per thread) beat hash maps here.
+  struct Keyed {
+    std::uint64_t key;
+    Index h;
+  };
+  thread_local std::vector<Keyed> rim;           // directed (x<<32|y) -> half-edge, sorted by key
+  thread_local std::vector<Keyed> diagonal;      // directed -> half-edge, in creation order
+  thread_local std::vector<std::uint64_t> used;  // the triangles' directed edges, sorted
   auto directed = [](Index x, Index y) { return (static_cast<std::uint64_t>(x) << 32U) | y; };
+  rim.clear();
   for (Index s : spokes) {
     const Index r = next(s);
-    rim.emplace(directed(from_vertex(r), to_vertex(r)), r);
+    rim.push_back({directed(from_vertex(r), to_vertex(r)), r});
   }
+  std::stable_sort(rim.begin(), rim.end(), [](const Keyed& a, const Keyed& b) { return a.key < b.key; });
+  auto rim_halfedge = [&](std::uint64_t key) {
+    const auto it = std::lower_bound(rim.begin(), rim.end(), key,
+                                     [](const Keyed& a, std::uint64_t k) { return a.key < k; });
+    return it != rim.end() && it->key == key ? it->h : kInvalid;
+  };
+  auto is_used = [&](std::uint64_t key) { return std::binary_search(used.begin(), used.end(), key); };
   // Check that the triangles tile the hole: rim edges once, diagonals once per direction,
   // diagonals new to the mesh, no new face duplicating an existing one.
-  std::unordered_map<std::uint64_t, int> used;
-  used.reserve(6 * triangles.size());
   Index closing_from = kInvalid, closing_to = kInvalid;
   if (boundary) {
-    closing_from = to_vertex(start);                 // a
-    closing_to = to_vertex(spokes.front());          // c
+    closing_from = to_vertex(start);         // a
+    closing_to = to_vertex(spokes.front());  // c
   }
+  used.clear();
   for (const Triangle& t : triangles) {
     if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) return false;
     int rim_edges = 0;
@@ -381,8 +394,8 @@ bool HalfedgeMesh::replace_star(Index v, const std::vector<Triangle>& triangles)
       const Index x = t[i];
       const Index y = t[(i + 1) % 3];
       if (x == v || y == v) return false;
-      if (++used[directed(x, y)] > 1) return false;
-      if (rim.count(directed(x, y)) != 0) {
+      used.push_back(directed(x, y));
+      if (rim_halfedge(directed(x, y)) != kInvalid) {
         ++rim_edges;
       } else if (find_halfedge(x, y) != kInvalid) {
         return false;  // the topology guard of the paper: never create an existing edge
@@ -390,7 +403,7 @@ bool HalfedgeMesh::replace_star(Index v, const std::vector<Triangle>& triangles)
     }
     if (rim_edges == 3) {
       // All three edges exist: make sure they don't already bound a face outside the star.
-      const Index r = rim.at(directed(t[0], t[1]));
+      const Index r = rim_halfedge(directed(t[0], t[1]));
       const Index outside = face(r ^ 1U);
       if (outside != kInvalid) {
         const auto fv = face_vertices(outside);
@@ -398,16 +411,18 @@ bool HalfedgeMesh::replace_star(Index v, const std::vector<Triangle>& triangles)
       }
     }
   }
-  for (const auto& [key, count] : used) {
+  std::sort(used.begin(), used.end());
+  if (std::adjacent_find(used.begin(), used.end()) != used.end()) return false;  // a directed edge twice
+  for (const std::uint64_t key : used) {
     const Index x = static_cast<Index>(key >> 32U);
     const Index y = static_cast<Index>(key & 0xffffffffU);
-    const bool is_rim = rim.count(key) != 0;
+    const bool is_rim = rim_halfedge(key) != kInvalid;
     const bool is_closing = boundary && x == closing_from && y == closing_to;
-    if (!is_rim && !is_closing && used.count(directed(y, x)) == 0) return false;
+    if (!is_rim && !is_closing && !is_used(directed(y, x))) return false;
   }
-  for (const auto& [key, r] : rim)
-    if (used.count(key) == 0) return false;
-  if (boundary && used.count(directed(closing_from, closing_to)) == 0) return false;
+  for (const Keyed& r : rim)
+    if (!is_used(r.key)) return false;
+  if (boundary && !is_used(directed(closing_from, closing_to))) return false;
 
   // --- surgery ---
   std::vector<Index> link_vertices;
@@ -429,13 +444,18 @@ bool HalfedgeMesh::replace_star(Index v, const std::vector<Triangle>& triangles)
   vertex_deleted_[v] = 1;
   ++deleted_vertices_;
 
-  std::unordered_map<std::uint64_t, Index> diagonal;  // directed -> half-edge
+  diagonal.clear();
+  auto find_diagonal = [&](std::uint64_t key) {
+    for (const Keyed& d : diagonal)
+      if (d.key == key) return d.h;
+    return kInvalid;
+  };
   auto halfedge_for = [&](Index x, Index y) {
-    if (auto it = rim.find(directed(x, y)); it != rim.end()) return it->second;
-    if (auto it = diagonal.find(directed(x, y)); it != diagonal.end()) return it->second;
+    if (const Index r = rim_halfedge(directed(x, y)); r != kInvalid) return r;
+    if (const Index d = find_diagonal(directed(x, y)); d != kInvalid) return d;
     const Index h = new_edge(x, y);
-    diagonal.emplace(directed(x, y), h);
-    diagonal.emplace(directed(y, x), h ^ 1U);
+    diagonal.push_back({directed(x, y), h});
+    diagonal.push_back({directed(y, x), h ^ 1U});
     return h;
   };
   for (const Triangle& t : triangles) {
@@ -450,7 +470,8 @@ bool HalfedgeMesh::replace_star(Index v, const std::vector<Triangle>& triangles)
     face_halfedge_[f] = hs[0];
   }
   if (boundary) {
-    const Index closing = diagonal.at(directed(closing_to, closing_from));  // c -> a, boundary
+    const Index closing = find_diagonal(directed(closing_to, closing_from));  // c -> a, boundary
+    if (closing == kInvalid) throw std::logic_error("replace_star: the closing edge was not created");
     set_next(boundary_in, closing);
     set_next(closing, boundary_out);
   }
