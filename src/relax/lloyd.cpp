@@ -125,6 +125,10 @@ struct Kernel {
   double omega;
   bool fallback;
   double sliver_sin2;  // sin² of the sliver guard angle; 0 = off
+  //! Per vertex of E: the normal of R's face under it (face_normals[refs[v].face]), kept in step
+  //! with the surface points by relax(); null = look it up in R. Read per ring neighbour, it
+  //! saves a cache miss into R's face array for each (most of gather()'s time on large meshes).
+  const Vec3* vertex_face_normals = nullptr;
 
   [[nodiscard]] Vec3 reference_normal(const SurfacePoint& a, const SurfacePoint& b, const SurfacePoint& c) const {
     return r.face_normals[a.face] + r.face_normals[b.face] + r.face_normals[c.face];
@@ -145,7 +149,7 @@ struct Kernel {
       const Index u = m.to_vertex(h);
       w.ring.push_back(u);
       w.ring_positions.push_back(positions[u]);
-      w.ring_normals.push_back(r.face_normals[refs[u].face]);
+      w.ring_normals.push_back(vertex_face_normals ? vertex_face_normals[u] : r.face_normals[refs[u].face]);
       if (rho) w.rho_ring.push_back((*rho)[u]);
       // The link edge w_i -> w_{i+1} of the fan triangle (v, w_i, w_{i+1}).
       const Index link = m.next(h);
@@ -526,10 +530,23 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
     rho.assign(nv, 0.0);
     update_rho();
   }
+  // face_normals[refs[v].face] per vertex, for the kernel's rings (see Kernel).
+  std::vector<Vec3> vertex_face_normals(nv);
+  auto face_normal_of = [&](const SurfacePoint& p) {
+    return p.face < reference.num_faces() ? reference.face_normals[p.face] : Vec3{};
+  };
+  auto update_face_normals = [&] {
+    pool.run(chunks_of(nv), [&](std::size_t c, int) {
+      const std::size_t end = std::min<std::size_t>(nv, (c + 1) * kChunk);
+      for (std::size_t v = c * kChunk; v < end; ++v) vertex_face_normals[v] = face_normal_of(mesh.refs[v]);
+    });
+  };
+  update_face_normals();
   const Kernel kernel{mesh.mesh, reference, *relocator, constant_density ? nullptr : &rho, options.over_relaxation,
                       options.ring_centroid_fallback,
                       options.sliver_guard_deg > 0.0 ? std::pow(std::sin(options.sliver_guard_deg * std::numbers::pi / 180.0), 2)
-                                                     : 0.0};
+                                                     : 0.0,
+                      vertex_face_normals.data()};
   const bool colored = options.ordering == RelaxOrdering::colored;
 
   relaxation::FlipScratch flip_scratch;
@@ -585,6 +602,7 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
             if (o != Outcome::moved) continue;
             mesh.refs[v] = p.ref;
             mesh.positions[v] = p.position;
+            vertex_face_normals[v] = face_normal_of(p.ref);
             if (!constant_density) rho[v] = weight(p.ref);
           }
         });
@@ -618,6 +636,7 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
       }
       mesh.refs.swap(next_refs);
       mesh.positions.swap(next_positions);
+      update_face_normals();
       if (!constant_density) update_rho();
     }
     std::size_t moved = 0;
@@ -661,6 +680,7 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
         if (!kernel.polish(v, mesh.refs.data(), mesh.positions.data(), workspaces[0], p)) continue;
         mesh.refs[v] = p.ref;
         mesh.positions[v] = p.position;
+        vertex_face_normals[v] = face_normal_of(p.ref);
         if (!constant_density) rho[v] = weight(p.ref);
         ++improved;
       }
