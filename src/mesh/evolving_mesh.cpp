@@ -20,6 +20,7 @@ void EvolvingMesh::garbage_collect() {
 
 void EvolvingMesh::permute_vertices(const std::vector<Index>& order) {
   mesh.permute_vertices(order);
+  mesh.renumber_by_vertices();
   auto permute = [&](auto& array) {
     auto old = array;
     for (std::size_t k = 0; k < order.size(); ++k) array[k] = old[order[k]];

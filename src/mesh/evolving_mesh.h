@@ -41,7 +41,8 @@ struct EvolvingMesh {
   }
   //! Drops deleted elements, keeping refs, positions and flags in step with the vertices.
   void garbage_collect();
-  //! Renumbers vertices (new k = old order[k]), carrying refs, positions and flags along.
+  //! Renumbers vertices (new k = old order[k]), carrying refs, positions and flags along, then
+  //! edges and faces in the new vertex order (HalfedgeMesh::renumber_by_vertices), for locality.
   void permute_vertices(const std::vector<Index>& order);
   //! The output triangle mesh (positions + faces).
   [[nodiscard]] TriangleMesh to_triangle_mesh() const;

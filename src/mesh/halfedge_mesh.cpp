@@ -549,6 +549,70 @@ void HalfedgeMesh::permute_vertices(const std::vector<Index>& order) {
     if (v != kInvalid) v = new_of[v];
 }
 
+void HalfedgeMesh::renumber_by_vertices() {
+  const Index nv = vertices_size();
+  const Index ne = halfedges_size() / 2;
+  const Index nf = faces_size();
+  std::vector<Index> emap(ne, kInvalid);
+  std::vector<Index> fmap(nf, kInvalid);
+  std::vector<Index> edge_order, face_order;
+  edge_order.reserve(ne);
+  face_order.reserve(nf);
+  for (Index v = 0; v < nv; ++v)
+    for_each_outgoing(v, [&](Index h) {
+      if (emap[h >> 1U] == kInvalid) {
+        emap[h >> 1U] = static_cast<Index>(edge_order.size());
+        edge_order.push_back(h >> 1U);
+      }
+      const Index f = halfedge_face_[h];
+      if (f != kInvalid && fmap[f] == kInvalid) {
+        fmap[f] = static_cast<Index>(face_order.size());
+        face_order.push_back(f);
+      }
+    });
+  // Deleted or unreachable elements (none after garbage_collect) keep their relative order.
+  for (Index e = 0; e < ne; ++e)
+    if (emap[e] == kInvalid) {
+      emap[e] = static_cast<Index>(edge_order.size());
+      edge_order.push_back(e);
+    }
+  for (Index f = 0; f < nf; ++f)
+    if (fmap[f] == kInvalid) {
+      fmap[f] = static_cast<Index>(face_order.size());
+      face_order.push_back(f);
+    }
+  auto map_h = [&](Index h) { return h == kInvalid ? kInvalid : 2 * emap[h >> 1U] + (h & 1U); };
+  for (Index& h : vertex_halfedge_) h = map_h(h);
+  std::vector<Index> hv(2 * ne), hn(2 * ne), hp(2 * ne), hf(2 * ne);
+  std::vector<std::uint8_t> ef(ne);
+  for (Index k = 0; k < ne; ++k) {
+    const Index e = edge_order[k];
+    ef[k] = edge_feature_[e];
+    for (Index s = 0; s < 2; ++s) {
+      const Index h = 2 * e + s;
+      hv[2 * k + s] = halfedge_vertex_[h];
+      hn[2 * k + s] = map_h(halfedge_next_[h]);
+      hp[2 * k + s] = map_h(halfedge_prev_[h]);
+      hf[2 * k + s] = halfedge_face_[h] == kInvalid ? kInvalid : fmap[halfedge_face_[h]];
+    }
+  }
+  std::vector<Index> fh(nf);
+  std::vector<std::uint8_t> fd(nf);
+  for (Index k = 0; k < nf; ++k) {
+    fh[k] = map_h(face_halfedge_[face_order[k]]);
+    fd[k] = face_deleted_[face_order[k]];
+  }
+  halfedge_vertex_ = std::move(hv);
+  halfedge_next_ = std::move(hn);
+  halfedge_prev_ = std::move(hp);
+  halfedge_face_ = std::move(hf);
+  edge_feature_ = std::move(ef);
+  face_halfedge_ = std::move(fh);
+  face_deleted_ = std::move(fd);
+  for (Index& e : free_edges_) e = emap[e];
+  for (Index& f : free_faces_) f = fmap[f];
+}
+
 std::vector<Triangle> HalfedgeMesh::triangles() const {
   std::vector<Triangle> out;
   out.reserve(num_faces());

@@ -123,6 +123,11 @@ class HalfedgeMesh {
   //! Renumbers vertices: new vertex k = old vertex order[k] (a permutation of live vertices,
   //! after garbage_collect).
   void permute_vertices(const std::vector<Index>& order);
+  //! Renumbers edges and faces by first appearance around the vertices in vertex order (after
+  //! garbage_collect), so that walks around nearby vertices touch nearby half-edges. Each
+  //! vertex keeps its outgoing half-edge, each face its first half-edge and each edge its
+  //! orientation: rings, links and face triples read exactly as before.
+  void renumber_by_vertices();
 
   //! Current faces as vertex triples (live faces only, in face order).
   [[nodiscard]] std::vector<Triangle> triangles() const;

@@ -187,5 +187,50 @@ TEST(HalfedgeMesh, GarbageCollectAndPermute) {
       EXPECT_EQ(order[after[f][static_cast<std::size_t>(i)]], before[f][static_cast<std::size_t>(i)]);
 }
 
+TEST(HalfedgeMesh, RenumberByVerticesKeepsRingsFacesAndFeatures) {
+  // An open grid with a few random flips (so that edge and face ids are out of vertex order),
+  // one feature edge, and a reversed vertex order.
+  HalfedgeMesh m(36, grid(6));
+  Rng rng(7);
+  for (int k = 0; k < 40; ++k) {
+    const Index h = 2 * static_cast<Index>(rng.below(m.halfedges_size() / 2));
+    if (m.is_flip_ok(h)) m.flip(h);
+  }
+  const Index feature = m.find_halfedge(14, 15) != HalfedgeMesh::kInvalid ? m.find_halfedge(14, 15) : m.halfedge(14);
+  m.set_feature_edge(feature, true);
+  const Index fa = m.from_vertex(feature), fb = m.to_vertex(feature);
+  std::vector<Index> order(m.vertices_size());
+  for (Index k = 0; k < order.size(); ++k) order[k] = static_cast<Index>(order.size() - 1 - k);
+  m.permute_vertices(order);
+  std::vector<std::vector<Index>> links;
+  std::vector<Index> first_neighbour;
+  for (Index v = 0; v < m.vertices_size(); ++v) {
+    links.push_back(m.link(v));
+    first_neighbour.push_back(m.to_vertex(m.halfedge(v)));
+  }
+  std::multiset<Triangle> faces;
+  for (const Triangle& t : m.triangles()) faces.insert(t);
+
+  m.renumber_by_vertices();
+  EXPECT_EQ(m.check(), "");
+  std::multiset<Triangle> renumbered;
+  for (const Triangle& t : m.triangles()) renumbered.insert(t);
+  EXPECT_EQ(renumbered, faces);  // the same triples, each read from the same first half-edge
+  for (Index v = 0; v < m.vertices_size(); ++v) {
+    EXPECT_EQ(m.link(v), links[v]) << v;
+    EXPECT_EQ(m.to_vertex(m.halfedge(v)), first_neighbour[v]) << v;
+  }
+  // The feature edge moved with its edge; no other edge is a feature.
+  const auto last = static_cast<Index>(order.size() - 1);
+  const Index h = m.find_halfedge(last - fa, last - fb);
+  ASSERT_NE(h, HalfedgeMesh::kInvalid);
+  EXPECT_TRUE(m.is_feature_edge(h));
+  int features = 0;
+  for (Index e = 0; e < m.halfedges_size(); e += 2) features += m.is_feature_edge(e) ? 1 : 0;
+  EXPECT_EQ(features, 1);
+  // Vertex 0's outgoing half-edges now come first.
+  EXPECT_EQ(HalfedgeMesh::edge_of(m.halfedge(0)), 0U);
+}
+
 }  // namespace
 }  // namespace isoremesh
