@@ -530,6 +530,17 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
     rho.assign(nv, 0.0);
     update_rho();
   }
+  const Index num_reference_faces = reference.num_faces();
+  auto prefetch_face = [&](Index f) {
+    if (f >= num_reference_faces) return;
+    __builtin_prefetch(&reference.faces[f]);
+    __builtin_prefetch(&reference.face_normals[f]);
+    __builtin_prefetch(&reference.across[face_edge(f, 0)]);
+  };
+  auto prefetch_corners = [&](Index f) {
+    if (f >= num_reference_faces) return;
+    for (const Index corner : reference.faces[f]) __builtin_prefetch(&reference.positions[corner]);
+  };
   // face_normals[refs[v].face] per vertex, for the kernel's rings (see Kernel).
   std::vector<Vec3> vertex_face_normals(nv);
   auto face_normal_of = [&](const SurfacePoint& p) {
@@ -596,6 +607,11 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
           const std::size_t end = std::min(members.size(), (c + 1) * kChunk);
           for (std::size_t i = c * kChunk; i < end; ++i) {
             const Index v = members[i];
+            // The relocation of a vertex starts with a few dependent loads from R (its face,
+            // the face's corners, normal and neighbours) that miss the cache on large meshes:
+            // fetch them for the next vertices of this chunk (written only by this task) early.
+            if (i + 2 < end) prefetch_face(mesh.refs[members[i + 2]].face);
+            if (i + 1 < end) prefetch_corners(mesh.refs[members[i + 1]].face);
             Proposal p;
             const Outcome o = kernel.propose(v, mesh.refs.data(), mesh.positions.data(), w, p);
             cs.count(o, p);
