@@ -346,7 +346,8 @@ bool HalfedgeMesh::replace_star(Index v, const std::vector<Triangle>& triangles)
   const Index start = vertex_halfedge_[v];
   if (start == kInvalid) return false;
   const bool boundary = is_boundary_halfedge(start);
-  std::vector<Index> spokes;  // outgoing half-edges with a face on their left, in ccw order
+  thread_local std::vector<Index> spokes;  // outgoing half-edges with a face on their left, in ccw order
+  spokes.clear();
   for (Index h = boundary ? ccw_rotated(start) : start;;) {
     spokes.push_back(h);
     h = ccw_rotated(h);
@@ -372,7 +373,9 @@ bool HalfedgeMesh::replace_star(Index v, const std::vector<Triangle>& triangles)
     const Index r = next(s);
     rim.push_back({directed(from_vertex(r), to_vertex(r)), r});
   }
-  std::stable_sort(rim.begin(), rim.end(), [](const Keyed& a, const Keyed& b) { return a.key < b.key; });
+  // Insertion sort: stable (as the first of equal keys won in a map) and allocation-free.
+  for (std::size_t i = 1; i < rim.size(); ++i)
+    for (std::size_t j = i; j > 0 && rim[j].key < rim[j - 1].key; --j) std::swap(rim[j], rim[j - 1]);
   auto rim_halfedge = [&](std::uint64_t key) {
     const auto it = std::lower_bound(rim.begin(), rim.end(), key,
                                      [](const Keyed& a, std::uint64_t k) { return a.key < k; });
@@ -425,8 +428,8 @@ bool HalfedgeMesh::replace_star(Index v, const std::vector<Triangle>& triangles)
   if (boundary && !is_used(directed(closing_from, closing_to))) return false;
 
   // --- surgery ---
-  std::vector<Index> link_vertices;
-  link_vertices.reserve(n_link);
+  thread_local std::vector<Index> link_vertices;
+  link_vertices.clear();
   Index boundary_in = kInvalid, boundary_out = kInvalid;
   if (boundary) {
     boundary_out = next(start);       // a -> y
@@ -436,7 +439,8 @@ bool HalfedgeMesh::replace_star(Index v, const std::vector<Triangle>& triangles)
   if (boundary) link_vertices.push_back(to_vertex(start));
   for (Index s : spokes) delete_face(face(s));
   {
-    std::vector<Index> spoke_edges;
+    thread_local std::vector<Index> spoke_edges;
+    spoke_edges.clear();
     for_each_outgoing(v, [&](Index h) { spoke_edges.push_back(h); });
     for (Index h : spoke_edges) delete_edge(h);
   }
