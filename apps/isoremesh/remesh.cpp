@@ -5,10 +5,8 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
-#include <future>
 #include <nlohmann/json.hpp>
 #include <string>
-#include <thread>
 
 #include "commands.h"
 #include "density_args.h"
@@ -61,11 +59,6 @@ int run_remesh(const RemeshArgs& args) {
   read_options.triangulate_polygons = args.triangulate;
   const TriangleMesh input = read_mesh(args.input, read_options);
   timings.push_back({"read", seconds_since(start)});
-  // The input's topology (for the summary) does not depend on the remesh: with more than one
-  // thread it is computed while validation, pre-processing and resampling run on one core.
-  const bool overlap = args.threads != 1 && std::thread::hardware_concurrency() > 1;
-  std::future<Topology> input_topology_future =
-      std::async(overlap ? std::launch::async : std::launch::deferred, [&input] { return compute_topology(input); });
 
   RemeshOptions options;
   options.target_vertices = args.vertices;
@@ -102,7 +95,7 @@ int run_remesh(const RemeshArgs& args) {
   timings.push_back({"write", seconds_since(start)});
 
   start = std::chrono::steady_clock::now();
-  const Topology input_topology = input_topology_future.get();
+  const Topology input_topology = compute_topology(input);
   const Topology output_topology = compute_topology(result.mesh);
   const AngleStats angles = compute_angle_stats(result.mesh);
   std::optional<DistanceStats> distance;
