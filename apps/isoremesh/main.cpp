@@ -5,10 +5,12 @@
 #include <vector>
 
 #include "commands.h"
+#include "huge_pages.h"
 #include "isoremesh/errors.h"
 
 int main(int argc, char** argv) {
   using namespace isoremesh;
+  cli::use_huge_pages(argv);
   CLI::App app{"isoremesh: isotropic surface remeshing by direct resampling (Fuhrmann et al. 2010)"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "isoremesh 0.1.0");
