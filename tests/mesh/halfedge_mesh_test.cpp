@@ -196,7 +196,8 @@ TEST(HalfedgeMesh, RenumberByVerticesKeepsRingsFacesAndFeatures) {
     const Index h = 2 * static_cast<Index>(rng.below(m.halfedges_size() / 2));
     if (m.is_flip_ok(h)) m.flip(h);
   }
-  const Index feature = m.find_halfedge(14, 15) != HalfedgeMesh::kInvalid ? m.find_halfedge(14, 15) : m.halfedge(14);
+  const Index h14_15 = m.find_halfedge(14, 15);
+  const Index feature = h14_15 != HalfedgeMesh::kInvalid ? h14_15 : m.halfedge(14);
   m.set_feature_edge(feature, true);
   const Index fa = m.from_vertex(feature), fb = m.to_vertex(feature);
   std::vector<Index> order(m.vertices_size());
