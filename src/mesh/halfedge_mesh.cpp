@@ -3,8 +3,8 @@
 #include <fmt/core.h>
 
 #include <algorithm>
+#include <stdexcept>
 #include <string>
-#include <unordered_map>
 
 #include "isoremesh/errors.h"
 
@@ -346,7 +346,8 @@ bool HalfedgeMesh::replace_star(Index v, const std::vector<Triangle>& triangles)
   const Index start = vertex_halfedge_[v];
   if (start == kInvalid) return false;
   const bool boundary = is_boundary_halfedge(start);
-  std::vector<Index> spokes;  // outgoing half-edges with a face on their left, in ccw order
+  thread_local std::vector<Index> spokes;  // outgoing half-edges with a face on their left, in ccw order
+  spokes.clear();
   for (Index h = boundary ? ccw_rotated(start) : start;;) {
     spokes.push_back(h);
     h = ccw_rotated(h);
@@ -357,23 +358,38 @@ bool HalfedgeMesh::replace_star(Index v, const std::vector<Triangle>& triangles)
   const std::size_t n_link = boundary ? n_faces + 1 : n_faces;
   if (n_link < 3 || triangles.size() != n_link - 2) return false;
 
-  // Rim half-edges w_i -> w_{i+1}, keyed by their directed vertex pair.
-  std::unordered_map<std::uint64_t, Index> rim;  // directed (x<<32|y) -> half-edge
-  rim.reserve(2 * n_link);
+  // Rim half-edges w_i -> w_{i+1}, keyed by their directed vertex pair. A star has a few dozen
+  // edges at most: sorted and linear flat arrays (reused per thread) beat hash maps here.
+  struct Keyed {
+    std::uint64_t key;
+    Index h;
+  };
+  thread_local std::vector<Keyed> rim;           // directed (x<<32|y) -> half-edge, sorted by key
+  thread_local std::vector<Keyed> diagonal;      // directed -> half-edge, in creation order
+  thread_local std::vector<std::uint64_t> used;  // the triangles' directed edges, sorted
   auto directed = [](Index x, Index y) { return (static_cast<std::uint64_t>(x) << 32U) | y; };
+  rim.clear();
   for (Index s : spokes) {
     const Index r = next(s);
-    rim.emplace(directed(from_vertex(r), to_vertex(r)), r);
+    rim.push_back({directed(from_vertex(r), to_vertex(r)), r});
   }
+  // Insertion sort: stable (as the first of equal keys won in a map) and allocation-free.
+  for (std::size_t i = 1; i < rim.size(); ++i)
+    for (std::size_t j = i; j > 0 && rim[j].key < rim[j - 1].key; --j) std::swap(rim[j], rim[j - 1]);
+  auto rim_halfedge = [&](std::uint64_t key) {
+    const auto it = std::lower_bound(rim.begin(), rim.end(), key,
+                                     [](const Keyed& a, std::uint64_t k) { return a.key < k; });
+    return it != rim.end() && it->key == key ? it->h : kInvalid;
+  };
+  auto is_used = [&](std::uint64_t key) { return std::binary_search(used.begin(), used.end(), key); };
   // Check that the triangles tile the hole: rim edges once, diagonals once per direction,
   // diagonals new to the mesh, no new face duplicating an existing one.
-  std::unordered_map<std::uint64_t, int> used;
-  used.reserve(6 * triangles.size());
   Index closing_from = kInvalid, closing_to = kInvalid;
   if (boundary) {
-    closing_from = to_vertex(start);                 // a
-    closing_to = to_vertex(spokes.front());          // c
+    closing_from = to_vertex(start);         // a
+    closing_to = to_vertex(spokes.front());  // c
   }
+  used.clear();
   for (const Triangle& t : triangles) {
     if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) return false;
     int rim_edges = 0;
@@ -381,8 +397,8 @@ bool HalfedgeMesh::replace_star(Index v, const std::vector<Triangle>& triangles)
       const Index x = t[i];
       const Index y = t[(i + 1) % 3];
       if (x == v || y == v) return false;
-      if (++used[directed(x, y)] > 1) return false;
-      if (rim.count(directed(x, y)) != 0) {
+      used.push_back(directed(x, y));
+      if (rim_halfedge(directed(x, y)) != kInvalid) {
         ++rim_edges;
       } else if (find_halfedge(x, y) != kInvalid) {
         return false;  // the topology guard of the paper: never create an existing edge
@@ -390,7 +406,7 @@ bool HalfedgeMesh::replace_star(Index v, const std::vector<Triangle>& triangles)
     }
     if (rim_edges == 3) {
       // All three edges exist: make sure they don't already bound a face outside the star.
-      const Index r = rim.at(directed(t[0], t[1]));
+      const Index r = rim_halfedge(directed(t[0], t[1]));
       const Index outside = face(r ^ 1U);
       if (outside != kInvalid) {
         const auto fv = face_vertices(outside);
@@ -398,20 +414,22 @@ bool HalfedgeMesh::replace_star(Index v, const std::vector<Triangle>& triangles)
       }
     }
   }
-  for (const auto& [key, count] : used) {
+  std::sort(used.begin(), used.end());
+  if (std::adjacent_find(used.begin(), used.end()) != used.end()) return false;  // a directed edge twice
+  for (const std::uint64_t key : used) {
     const Index x = static_cast<Index>(key >> 32U);
     const Index y = static_cast<Index>(key & 0xffffffffU);
-    const bool is_rim = rim.count(key) != 0;
+    const bool is_rim = rim_halfedge(key) != kInvalid;
     const bool is_closing = boundary && x == closing_from && y == closing_to;
-    if (!is_rim && !is_closing && used.count(directed(y, x)) == 0) return false;
+    if (!is_rim && !is_closing && !is_used(directed(y, x))) return false;
   }
-  for (const auto& [key, r] : rim)
-    if (used.count(key) == 0) return false;
-  if (boundary && used.count(directed(closing_from, closing_to)) == 0) return false;
+  for (const Keyed& r : rim)
+    if (!is_used(r.key)) return false;
+  if (boundary && !is_used(directed(closing_from, closing_to))) return false;
 
   // --- surgery ---
-  std::vector<Index> link_vertices;
-  link_vertices.reserve(n_link);
+  thread_local std::vector<Index> link_vertices;
+  link_vertices.clear();
   Index boundary_in = kInvalid, boundary_out = kInvalid;
   if (boundary) {
     boundary_out = next(start);       // a -> y
@@ -421,7 +439,8 @@ bool HalfedgeMesh::replace_star(Index v, const std::vector<Triangle>& triangles)
   if (boundary) link_vertices.push_back(to_vertex(start));
   for (Index s : spokes) delete_face(face(s));
   {
-    std::vector<Index> spoke_edges;
+    thread_local std::vector<Index> spoke_edges;
+    spoke_edges.clear();
     for_each_outgoing(v, [&](Index h) { spoke_edges.push_back(h); });
     for (Index h : spoke_edges) delete_edge(h);
   }
@@ -429,13 +448,18 @@ bool HalfedgeMesh::replace_star(Index v, const std::vector<Triangle>& triangles)
   vertex_deleted_[v] = 1;
   ++deleted_vertices_;
 
-  std::unordered_map<std::uint64_t, Index> diagonal;  // directed -> half-edge
+  diagonal.clear();
+  auto find_diagonal = [&](std::uint64_t key) {
+    for (const Keyed& d : diagonal)
+      if (d.key == key) return d.h;
+    return kInvalid;
+  };
   auto halfedge_for = [&](Index x, Index y) {
-    if (auto it = rim.find(directed(x, y)); it != rim.end()) return it->second;
-    if (auto it = diagonal.find(directed(x, y)); it != diagonal.end()) return it->second;
+    if (const Index r = rim_halfedge(directed(x, y)); r != kInvalid) return r;
+    if (const Index d = find_diagonal(directed(x, y)); d != kInvalid) return d;
     const Index h = new_edge(x, y);
-    diagonal.emplace(directed(x, y), h);
-    diagonal.emplace(directed(y, x), h ^ 1U);
+    diagonal.push_back({directed(x, y), h});
+    diagonal.push_back({directed(y, x), h ^ 1U});
     return h;
   };
   for (const Triangle& t : triangles) {
@@ -450,7 +474,8 @@ bool HalfedgeMesh::replace_star(Index v, const std::vector<Triangle>& triangles)
     face_halfedge_[f] = hs[0];
   }
   if (boundary) {
-    const Index closing = diagonal.at(directed(closing_to, closing_from));  // c -> a, boundary
+    const Index closing = find_diagonal(directed(closing_to, closing_from));  // c -> a, boundary
+    if (closing == kInvalid) throw std::logic_error("replace_star: the closing edge was not created");
     set_next(boundary_in, closing);
     set_next(closing, boundary_out);
   }
@@ -526,6 +551,70 @@ void HalfedgeMesh::permute_vertices(const std::vector<Index>& order) {
   vertex_deleted_ = std::move(vd);
   for (auto& v : halfedge_vertex_)
     if (v != kInvalid) v = new_of[v];
+}
+
+void HalfedgeMesh::renumber_by_vertices() {
+  const Index nv = vertices_size();
+  const Index ne = halfedges_size() / 2;
+  const Index nf = faces_size();
+  std::vector<Index> emap(ne, kInvalid);
+  std::vector<Index> fmap(nf, kInvalid);
+  std::vector<Index> edge_order, face_order;
+  edge_order.reserve(ne);
+  face_order.reserve(nf);
+  for (Index v = 0; v < nv; ++v)
+    for_each_outgoing(v, [&](Index h) {
+      if (emap[h >> 1U] == kInvalid) {
+        emap[h >> 1U] = static_cast<Index>(edge_order.size());
+        edge_order.push_back(h >> 1U);
+      }
+      const Index f = halfedge_face_[h];
+      if (f != kInvalid && fmap[f] == kInvalid) {
+        fmap[f] = static_cast<Index>(face_order.size());
+        face_order.push_back(f);
+      }
+    });
+  // Deleted or unreachable elements (none after garbage_collect) keep their relative order.
+  for (Index e = 0; e < ne; ++e)
+    if (emap[e] == kInvalid) {
+      emap[e] = static_cast<Index>(edge_order.size());
+      edge_order.push_back(e);
+    }
+  for (Index f = 0; f < nf; ++f)
+    if (fmap[f] == kInvalid) {
+      fmap[f] = static_cast<Index>(face_order.size());
+      face_order.push_back(f);
+    }
+  auto map_h = [&](Index h) { return h == kInvalid ? kInvalid : 2 * emap[h >> 1U] + (h & 1U); };
+  for (Index& h : vertex_halfedge_) h = map_h(h);
+  std::vector<Index> hv(2 * ne), hn(2 * ne), hp(2 * ne), hf(2 * ne);
+  std::vector<std::uint8_t> ef(ne);
+  for (Index k = 0; k < ne; ++k) {
+    const Index e = edge_order[k];
+    ef[k] = edge_feature_[e];
+    for (Index s = 0; s < 2; ++s) {
+      const Index h = 2 * e + s;
+      hv[2 * k + s] = halfedge_vertex_[h];
+      hn[2 * k + s] = map_h(halfedge_next_[h]);
+      hp[2 * k + s] = map_h(halfedge_prev_[h]);
+      hf[2 * k + s] = halfedge_face_[h] == kInvalid ? kInvalid : fmap[halfedge_face_[h]];
+    }
+  }
+  std::vector<Index> fh(nf);
+  std::vector<std::uint8_t> fd(nf);
+  for (Index k = 0; k < nf; ++k) {
+    fh[k] = map_h(face_halfedge_[face_order[k]]);
+    fd[k] = face_deleted_[face_order[k]];
+  }
+  halfedge_vertex_ = std::move(hv);
+  halfedge_next_ = std::move(hn);
+  halfedge_prev_ = std::move(hp);
+  halfedge_face_ = std::move(hf);
+  edge_feature_ = std::move(ef);
+  face_halfedge_ = std::move(fh);
+  face_deleted_ = std::move(fd);
+  for (Index& e : free_edges_) e = emap[e];
+  for (Index& f : free_faces_) f = fmap[f];
 }
 
 std::vector<Triangle> HalfedgeMesh::triangles() const {
