@@ -479,7 +479,8 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
   validate(mesh, reference, options);
   RelaxStats stats;
   relaxation::RelocatorOptions relocator_options;
-  relocator_options.patch_cache_bytes = options.patch_cache_mb << 20U;
+  relocator_options.patch_cache_bytes =
+      std::min<std::size_t>(options.patch_cache_mb, std::numeric_limits<std::size_t>::max() >> 20U) << 20U;
   const auto relocator = relaxation::make_relocator(options.relocation, reference, relocator_options);
   WorkerPool pool(options.threads);
   std::vector<Workspace> workspaces(static_cast<std::size_t>(pool.size()));
