@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <memory>
 #include <string>
 
@@ -113,26 +114,9 @@ int run_density(const DensityCommandArgs& args) {
   write_mesh(args.output, mesh, write_options);
 
   if (!args.values.empty()) {
-    const std::filesystem::path target(args.values);
-    std::filesystem::path temp = target;
-    temp += ".tmp";
-    {
-      std::ofstream out(temp);
-      out << "# isoremesh density: one value per input vertex (" << args.input << ")\n";
-      for (double d : density) out << fmt::format("{}\n", d);
-      out.flush();
-      if (!out.good()) {
-        std::error_code ignored;
-        std::filesystem::remove(temp, ignored);
-        throw IOError(fmt::format("{}: cannot write the density file", args.values));
-      }
-    }
-    std::error_code ec;
-    std::filesystem::rename(temp, target, ec);
-    if (ec) {
-      std::filesystem::remove(temp, ec);
-      throw IOError(fmt::format("{}: cannot write the density file ({})", args.values, ec.message()));
-    }
+    std::string text = fmt::format("# isoremesh density: one value per input vertex ({})\n", args.input);
+    for (double d : density) fmt::format_to(std::back_inserter(text), "{}\n", d);
+    write_text_file(args.values, text);
   }
 
   if (!args.quiet) {

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "isoremesh/errors.h"
+#include "isoremesh/io.h"
 
 namespace isoremesh::cli {
 
@@ -173,24 +174,7 @@ void write_json_report(const std::string& path, const RunSummary& s) {
   j["ok"] = s.ok;
 
   // Written like meshes: to a temporary file beside the target, renamed when complete.
-  const std::filesystem::path target(path);
-  std::filesystem::path temp = target;
-  temp += ".tmp";
-  {
-    std::ofstream out(temp);
-    out << j.dump(2) << '\n';
-    if (!out.good()) {
-      std::error_code ignored;
-      std::filesystem::remove(temp, ignored);
-      throw IOError(fmt::format("cannot write the report {}", path));
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(temp, target, ec);
-  if (ec) {
-    std::filesystem::remove(temp, ec);
-    throw IOError(fmt::format("cannot write the report {}", path));
-  }
+  write_text_file(path, j.dump(2) + '\n');
 }
 
 }  // namespace isoremesh::cli

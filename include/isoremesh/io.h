@@ -56,4 +56,9 @@ struct WriteOptions {
 void write_mesh(const std::filesystem::path& path, const TriangleMesh& mesh,
                 const WriteOptions& options = {});
 
+//! Writes `contents` to `path` the same way: a uniquely named temporary file in the same folder,
+//! renamed over `path` when complete (reports, feature-edge and density files).
+//! \throw IOError naming the file if it cannot be written; `path` is then untouched.
+void write_text_file(const std::filesystem::path& path, std::string_view contents);
+
 }  // namespace isoremesh

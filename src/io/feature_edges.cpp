@@ -4,11 +4,13 @@
 #include <fmt/core.h>
 
 #include <charconv>
+#include <iterator>
 #include <fstream>
 #include <sstream>
 #include <string>
 
 #include "isoremesh/errors.h"
+#include "isoremesh/io.h"
 
 namespace isoremesh {
 
@@ -46,25 +48,9 @@ FeatureEdgeList read_feature_edges(const std::filesystem::path& path) {
 }
 
 void write_feature_edges(const std::filesystem::path& path, const FeatureEdgeList& edges) {
-  std::filesystem::path temp = path;
-  temp += ".tmp";
-  {
-    std::ofstream out(temp);
-    out << "# isoremesh feature edges: one edge per line, two 0-based vertex indices\n";
-    for (const auto& [a, b] : edges) out << a << ' ' << b << '\n';
-    out.flush();
-    if (!out.good()) {
-      std::error_code ignored;
-      std::filesystem::remove(temp, ignored);
-      throw IOError(fmt::format("{}: cannot write the feature-edge file", path.string()));
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(temp, path, ec);
-  if (ec) {
-    std::filesystem::remove(temp, ec);
-    throw IOError(fmt::format("{}: cannot write the feature-edge file ({})", path.string(), ec.message()));
-  }
+  std::string text = "# isoremesh feature edges: one edge per line, two 0-based vertex indices\n";
+  for (const auto& [a, b] : edges) fmt::format_to(std::back_inserter(text), "{} {}\n", a, b);
+  write_text_file(path, text);
 }
 
 }  // namespace isoremesh

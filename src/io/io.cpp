@@ -201,4 +201,10 @@ void write_mesh(const std::filesystem::path& path, const TriangleMesh& mesh, con
   out.commit();
 }
 
+void write_text_file(const std::filesystem::path& path, std::string_view contents) {
+  io::AtomicOutputFile out(path);
+  out.write(contents);
+  out.commit();
+}
+
 }  // namespace isoremesh
