@@ -3,7 +3,7 @@
 // options, and reports quality, CPU time and a fingerprint of the result (to compare thread counts).
 // Usage: bench_relax_bench MESH -n N [--threads T] [--iterations K] [--repeat R]
 //        [--set key=value]... [--features DEG] [--seed S] [--hausdorff] [--out FILE] [--worst K] [--steps]
-// --set keys: omega, ordering (jacobi|colored), fallback (0|1), exponent, flips (0|1).
+// --set keys: omega, ordering (jacobi|colored), fallback (0|1), exponent, flips (0|1), sliver, polish, pin.
 #include <time.h>
 
 #include <algorithm>
@@ -66,6 +66,8 @@ bool set_option(RelaxOptions& o, const std::string& kv) {
     o.sliver_guard_deg = std::stod(value);
   } else if (key == "polish") {
     o.polish_below_deg = std::stod(value);
+  } else if (key == "pin") {
+    o.pin_far_ratio = std::stod(value);
   } else if (key == "fallback") {
     o.ring_centroid_fallback = value != "0";
   } else if (key == "flips") {

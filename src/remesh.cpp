@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 
 #include "isoremesh/errors.h"
 #include "isoremesh/validate.h"
@@ -45,6 +46,8 @@ RemeshResult remesh(const TriangleMesh& input, const RemeshOptions& options) {
   if (options.iterations < 0) throw InvalidOptions("the number of Lloyd iterations must not be negative");
   if (!(options.feature_tolerance >= 0.0)) throw InvalidOptions("the feature tolerance must be non-negative");
   if (!(options.density_exponent >= 0.0)) throw InvalidOptions("the density exponent must be non-negative");
+  if (!(options.pin_far_ratio >= 0.0) || !std::isfinite(options.pin_far_ratio))
+    throw InvalidOptions("the error pin ratio must be finite and non-negative");
   RemeshResult result;
   StageClock clock(result.timings);
 
@@ -96,6 +99,7 @@ RemeshResult remesh(const TriangleMesh& input, const RemeshOptions& options) {
   relax_options.density_exponent = options.density_exponent;
   relax_options.relocation = options.relocation;
   relax_options.patch_cache_mb = options.patch_cache_mb;
+  relax_options.pin_far_ratio = options.pin_far_ratio;
   if (options.progress) {
     relax_options.progress = [&](int iteration, int total) {
       return options.progress("relax", total > 0 ? static_cast<double>(iteration) / total : 1.0);
@@ -107,6 +111,7 @@ RemeshResult remesh(const TriangleMesh& input, const RemeshOptions& options) {
   result.relax.flips = relax_stats.flips;
   result.relax.moves = relax_stats.moves;
   result.relax.skipped = relax_stats.skipped;
+  result.relax.pinned = relax_stats.pinned;
   result.relax.mean_step = relax_stats.mean_step_over_edge;
   result.relax.relocation = options.relocation;
   result.relax.cache_hits = relax_stats.relocation.cache_hits;

@@ -41,6 +41,7 @@ struct RemeshArgs {
   std::string relocation = "trace";
   std::size_t patch_cache_mb = RemeshOptions{}.patch_cache_mb;
   double feature_tolerance = RemeshOptions{}.feature_tolerance;
+  double pin_far = RemeshOptions{}.pin_far_ratio;
   double min_feature_length = 0.0;
   double density_exponent = 2.0;
   DensityArgs density;
@@ -71,6 +72,7 @@ int run_remesh(const RemeshArgs& args) {
   options.relocation = args.relocation == "patch" ? RelocationMethod::patch : RelocationMethod::trace;
   options.patch_cache_mb = args.patch_cache_mb;
   options.feature_tolerance = args.feature_tolerance;
+  options.pin_far_ratio = args.pin_far;
   options.min_feature_length = args.min_feature_length;
   options.density_exponent = args.density_exponent;
   options.density = make_density_options(args.density, input, args.input, "uniform");
@@ -188,6 +190,13 @@ Command add_remesh_command(CLI::App& parent) {
                   "With --relocation patch: cache memory in MiB above which the 20% least recently used patches "
                   "are evicted")
       ->capture_default_str();
+  app->add_option(
+         "--pin-far", args->pin_far,
+         "Error pins: at 10, 30, 50 and 70% of the Lloyd iterations, input vertices farther from the "
+         "result than R edge lengths (thin tips that uniform relaxation cuts off, such as ears) get a "
+         "nearby vertex moved onto them, which then stays within a quarter edge length; 0 turns it off")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   app->add_option("--report", args->report, "Write a JSON report (timings, counts, quality) to this file");
   app->add_flag("--hausdorff", args->hausdorff,
                 "Also measure the two-sided Hausdorff distance to the input (Metro-style sampling)");

@@ -62,8 +62,9 @@ void print_summary(const RunSummary& s) {
   fmt::print("  resample {} samples, {} original vertices removed, {} kept, {} budget removals, {} flips\n",
              r.resample.surface_samples, r.resample.old_vertices_removed, r.resample.old_vertices_kept,
              r.resample.budget_removals, r.resample.flips);
-  fmt::print("  relax    {} iterations, {} moves, {} refused, {} flips, last mean step {:.2e} edge\n",
-             r.relax.iterations, r.relax.moves, r.relax.skipped, r.relax.flips, r.relax.mean_step);
+  fmt::print(
+      "  relax    {} iterations, {} moves, {} refused, {} flips, {} pinned, last mean step {:.2e} edge\n",
+      r.relax.iterations, r.relax.moves, r.relax.skipped, r.relax.flips, r.relax.pinned, r.relax.mean_step);
   if (r.relax.relocation == RelocationMethod::patch && r.relax.cache_hits + r.relax.cache_misses > 0) {
     const std::size_t lookups = r.relax.cache_hits + r.relax.cache_misses;
     fmt::print("  patches  {} hits, {} misses ({:.1f}% hit), {} evictions, peak {:.1f} MiB, {} failed\n",
@@ -141,6 +142,7 @@ void write_json_report(const std::string& path, const RunSummary& s) {
   j["relax"] = {{"iterations", r.relax.iterations},
                 {"moves", r.relax.moves},
                 {"refused", r.relax.skipped},
+                {"pinned", r.relax.pinned},
                 {"flips", r.relax.flips},
                 {"last_mean_step_over_edge", r.relax.mean_step},
                 {"relocation", r.relax.relocation == RelocationMethod::patch ? "patch" : "trace"}};

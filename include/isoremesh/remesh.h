@@ -51,6 +51,13 @@ struct RemeshOptions {
   //! extra feature samples make poor triangles next to them.
   double feature_tolerance = 0.0;
   RelocationMethod relocation = RelocationMethod::trace;  //!< see RelocationMethod
+  //! Error pins: uniform Lloyd relaxation cuts off the tips of parts thinner than the edge
+  //! length (ears, thin blades). At 10, 30, 50 and 70% of the iterations (if there are at least
+  //! 10), every input vertex farther from the evolving mesh than this many edge lengths (of the
+  //! nearest triangle) gets a nearby vertex moved exactly onto it (only if its fan then keeps
+  //! angles of at least 15° and does not fold), which afterwards stays within a quarter edge
+  //! length of it while the others relax around it. 0 turns it off.
+  double pin_far_ratio = 0.5;
   //! Patch relocation: the cache memory (MiB) above which the 20% least recently used patches
   //! are evicted (paper: 256). With a shared cache the result can depend on the thread count.
   std::size_t patch_cache_mb = 256;
@@ -80,6 +87,7 @@ struct RelaxReport {
   std::size_t flips = 0;          //!< Delaunay flips between iterations
   std::size_t moves = 0;          //!< vertex moves over all iterations
   std::size_t skipped = 0;        //!< moves refused (no valid cell, or it would fold a triangle)
+  std::size_t pinned = 0;         //!< vertices moved onto far input vertices and fixed (pin_far_ratio)
   double mean_step = 0.0;         //!< mean move of the last iteration, relative to the mean edge length
   RelocationMethod relocation = RelocationMethod::trace;
   std::size_t cache_hits = 0;        //!< patch relocation: moves served by a cached patch

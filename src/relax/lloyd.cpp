@@ -19,6 +19,7 @@
 
 #include "isoremesh/errors.h"
 #include "relax/delaunay_pass.h"
+#include "relax/error_pins.h"
 #include "relax/fast_trig.h"
 #include "relax/ring_flattening.h"
 #include "relax/voronoi_cell.h"
@@ -45,6 +46,23 @@ constexpr std::uint16_t kNoColor = 0xFFFF;
 // Repair passes after the last iteration (each followed by Delaunay flips).
 constexpr int kPolishPasses = 4;
 constexpr int kPolishDirections = 8;
+
+// Error pins (relax/error_pins.h): a pinned vertex's fan must keep angles of at least this, and
+// the vertex may afterwards move up to this many edge lengths away from its pin.
+constexpr double kPinMinAngleDeg = 15.0;
+constexpr double kPinTether = 0.25;
+
+// Whether error pins are placed before iteration `it` of `total`: at 10, 30, 50 and 70% of the
+// run. Early, because relaxation drifts vertices off thin tips steadily (the horse's ear tip
+// goes from 0.8 to 1.5 edge lengths away from the nearest vertex over 100 iterations), and
+// repeated, because a long thin part (the camel's ear) empties further after the first pins;
+// the last at 70%, so that the neighbours of a pinned vertex have time to relax around it.
+bool pin_pass(int it, int total) {
+  if (total < 10) return false;
+  for (const int percent : {10, 30, 50, 70})
+    if (it == percent * total / 100) return true;
+  return false;
+}
 
 enum class Outcome : std::uint8_t { fixed, moved, skipped, stationary, folded };
 
@@ -125,6 +143,14 @@ struct Kernel {
   double omega;
   bool fallback;
   double sliver_sin2;  // sin² of the sliver guard angle; 0 = off
+  // Error pins: a tethered vertex may not move farther than sqrt(tether_r2[v]) from tether[v]
+  // (tether_r2[v] < 0: not tethered). Null when error pins are off.
+  const Vec3* tether = nullptr;
+  const double* tether_r2 = nullptr;
+
+  [[nodiscard]] bool leaves_tether(Index v, const Vec3& y) const {
+    return tether != nullptr && tether_r2[v] >= 0.0 && squared_norm(y - tether[v]) > tether_r2[v];
+  }
 
   [[nodiscard]] Vec3 reference_normal(const SurfacePoint& a, const SurfacePoint& b, const SurfacePoint& c) const {
     return r.face_normals[a.face] + r.face_normals[b.face] + r.face_normals[c.face];
@@ -213,7 +239,7 @@ struct Kernel {
       const relaxation::Relocation moved = relocator.relocate(request);
       if (moved.status != relaxation::RelocationStatus::moved) continue;
       const Vec3 y = r.point(moved.point);
-      if (!is_finite(y)) continue;
+      if (!is_finite(y) || leaves_tether(v, y)) continue;
       const double quality = fan_min_sin2(y, w);
       if (!(quality > best)) continue;
       bool folds = false;
@@ -267,7 +293,7 @@ struct Kernel {
     out.barrier = moved.hit_barrier;
     if (moved.status != relaxation::RelocationStatus::moved) return Outcome::skipped;
     const Vec3 y = r.point(moved.point);
-    if (!is_finite(y)) return Outcome::skipped;
+    if (!is_finite(y) || leaves_tether(v, y)) return Outcome::skipped;
     // No triangle of the fan that agreed with R may stop agreeing. As agrees_with_reference()
     // on (y, w_i, w_{i+1}), with the spokes from y shared between neighbouring triangles.
     const std::size_t ring_size = w.ring.size();
@@ -526,10 +552,18 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
     rho.assign(nv, 0.0);
     update_rho();
   }
+  // Error pins: per vertex, the input point it is tethered to and the squared tether length.
+  std::vector<Vec3> tether;
+  std::vector<double> tether_r2;
+  if (options.pin_far_ratio > 0.0) {
+    tether.assign(nv, Vec3{});
+    tether_r2.assign(nv, -1.0);
+  }
   const Kernel kernel{mesh.mesh, reference, *relocator, constant_density ? nullptr : &rho, options.over_relaxation,
                       options.ring_centroid_fallback,
                       options.sliver_guard_deg > 0.0 ? std::pow(std::sin(options.sliver_guard_deg * std::numbers::pi / 180.0), 2)
-                                                     : 0.0};
+                                                     : 0.0,
+                      tether.empty() ? nullptr : tether.data(), tether.empty() ? nullptr : tether_r2.data()};
   const bool colored = options.ordering == RelaxOrdering::colored;
 
   relaxation::FlipScratch flip_scratch;
@@ -563,6 +597,15 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
 
   for (int it = 0; it < options.iterations; ++it) {
     if (options.flip_between_iterations) flip();
+    if (options.pin_far_ratio > 0.0 && pin_pass(it, options.iterations)) {
+      const relaxation::PinStats pins = relaxation::pin_far_points(
+          mesh, reference, free, tether, tether_r2, options.pin_far_ratio, kPinTether, kPinMinAngleDeg, pool);
+      stats.pinned += pins.pinned;
+      if (pins.pinned > 0) {
+        if (!constant_density) update_rho();
+        if (options.flip_between_iterations) flip();
+      }
+    }
     const auto t0 = Clock::now();
     if (colored) {
       // Chunks of each colour class, numbered across classes in class order.

@@ -57,6 +57,12 @@ struct RelaxOptions {
   //! ring centroid, halfway to either) widens the smallest angle of their fan most; up to 4 such
   //! passes, each followed by Delaunay flips. 0 turns it off.
   double polish_below_deg = 30.0;
+  //! Error pins (relax/error_pins.h): before iterations 10, 30, 50 and 70% of the way (runs of
+  //! at least 10 iterations), every input vertex farther from the mesh than this many edge
+  //! lengths (of the nearest triangle) gets a nearby free vertex moved onto it, which then stays
+  //! within a quarter edge length of it (also in the polish); 0 turns it off. Uniform relaxation
+  //! otherwise cuts off the tips of blades thinner than the edge length (the horse's ears).
+  double pin_far_ratio = 0.0;
   //! Called after each iteration with (iterations done, total); return false to stop early.
   std::function<bool(int iteration, int total)> progress;
 };
@@ -73,6 +79,7 @@ struct RelaxStats {
   std::size_t rejected_folds = 0;      //!< moves undone because they would invert a triangle (part of skipped)
   double mean_step_over_edge = 0;      //!< mean |v*| / mean spoke length over the moved vertices
   std::size_t polished = 0;            //!< repair moves after the last iteration (polish_below_deg)
+  std::size_t pinned = 0;              //!< vertices moved onto far input vertices and fixed (pin_far_ratio)
   relaxation::RelocatorStats relocation;  //!< patch cache counters at the end (zero for tracing)
 };
 
