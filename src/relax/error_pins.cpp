@@ -95,9 +95,18 @@ PinStats pin_far_points(EvolvingMesh& e, const ReferenceMesh& r, const std::vect
     }
   });
 
+  // Vertices on R's boundary or feature lines are left to the feature sampling: an interior
+  // vertex moved onto them would sit on a line the mesh does not follow.
+  std::vector<std::uint8_t> on_feature(nr, 0);
+  for (Index fe = 0; fe < r.feature.size(); ++fe) {
+    if (!r.feature[fe]) continue;
+    const Triangle& t = r.faces[face_of(fe)];
+    on_feature[t[static_cast<std::size_t>(edge_of(fe))]] = 1;
+    on_feature[t[static_cast<std::size_t>((edge_of(fe) + 1) % 3)]] = 1;
+  }
   std::vector<std::pair<double, Index>> candidates;
   for (Index i = 0; i < nr; ++i)
-    if (nearest[i] != kInvalidIndex) candidates.push_back({distance[i], i});
+    if (nearest[i] != kInvalidIndex && !on_feature[i]) candidates.push_back({distance[i], i});
   stats.candidates = candidates.size();
   std::sort(candidates.begin(), candidates.end(), [](const auto& a, const auto& b) {
     return a.first > b.first || (a.first == b.first && a.second < b.second);

@@ -23,8 +23,10 @@ struct PinStats {
   std::size_t pinned = 0;      //!< vertices moved onto one of them and tethered
 };
 
-//! One pass. A vertex of R is a candidate if the nearest triangle of the evolving mesh is
-//! farther from it than `ratio` times that triangle's mean edge length h. In order of decreasing
+//! One pass. A vertex of R off its boundary and feature lines is a candidate if no triangle of
+//! the evolving mesh lies within `ratio` times that triangle's mean edge length of it (tested on
+//! the nearest triangle, and first on the one that covered the previous vertex of R and its
+//! three neighbours); h is then the nearest triangle's mean edge length. In order of decreasing
 //! distance (ties by index), a candidate p farther than h from the pins of this pass gets the
 //! nearest of the (at most 6) nearest free, untethered vertices among the nearest triangle's
 //! vertices and their neighbours whose fan at p would neither fold against R's normals nor have
