@@ -48,6 +48,8 @@ RemeshResult remesh(const TriangleMesh& input, const RemeshOptions& options) {
   if (!(options.density_exponent >= 0.0)) throw InvalidOptions("the density exponent must be non-negative");
   if (options.slice && !(options.slice_spacing > 0.0 && std::isfinite(options.slice_spacing)))
     throw InvalidOptions("the slicing grid spacing must be positive");
+  if (!(options.pin_far_ratio >= 0.0) || !std::isfinite(options.pin_far_ratio))
+    throw InvalidOptions("the error pin ratio must be finite and non-negative");
   RemeshResult result;
   StageClock clock(result.timings);
 
@@ -134,6 +136,7 @@ RemeshResult remesh(const TriangleMesh& input, const RemeshOptions& options) {
     case FeatureRelaxation::line: relax_options.feature_relaxation = relaxation::FeatureRelaxation::line; break;
     case FeatureRelaxation::surface: relax_options.feature_relaxation = relaxation::FeatureRelaxation::surface; break;
   }
+  relax_options.pin_far_ratio = options.pin_far_ratio;
   if (options.progress) {
     relax_options.progress = [&](int iteration, int total) {
       return options.progress("relax", total > 0 ? static_cast<double>(iteration) / total : 1.0);
@@ -145,6 +148,7 @@ RemeshResult remesh(const TriangleMesh& input, const RemeshOptions& options) {
   result.relax.flips = relax_stats.flips;
   result.relax.moves = relax_stats.moves;
   result.relax.skipped = relax_stats.skipped;
+  result.relax.pinned = relax_stats.pinned;
   result.relax.mean_step = relax_stats.mean_step_over_edge;
   result.relax.feature_movable = relax_stats.feature_movable;
   result.relax.feature_moves = relax_stats.feature_moves;

@@ -42,6 +42,7 @@ struct RemeshArgs {
   std::string feature_relaxation = "surface";
   std::size_t patch_cache_mb = RemeshOptions{}.patch_cache_mb;
   double feature_tolerance = RemeshOptions{}.feature_tolerance;
+  double pin_far = RemeshOptions{}.pin_far_ratio;
   double min_feature_length = 0.0;
   double density_exponent = 2.0;
   bool slice = false;
@@ -77,6 +78,7 @@ int run_remesh(const RemeshArgs& args) {
                                : args.feature_relaxation == "surface" ? FeatureRelaxation::surface
                                                                       : FeatureRelaxation::frozen;
   options.feature_tolerance = args.feature_tolerance;
+  options.pin_far_ratio = args.pin_far;
   options.min_feature_length = args.min_feature_length;
   options.density_exponent = args.density_exponent;
   options.slice = args.slice;
@@ -210,6 +212,13 @@ Command add_remesh_command(CLI::App& parent) {
                   "With --slice: the grid spacing as a multiple of the target edge length (from N and the area)")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  app->add_option(
+         "--pin-far", args->pin_far,
+         "Error pins: at 10, 30, 50 and 70% of the Lloyd iterations, input vertices farther from the "
+         "result than R edge lengths (thin tips that uniform relaxation cuts off, such as ears) get a "
+         "nearby vertex moved onto them, which then stays within a quarter edge length; 0 turns it off")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   app->add_option("--report", args->report, "Write a JSON report (timings, counts, quality) to this file");
   app->add_flag("--hausdorff", args->hausdorff,
                 "Also measure the two-sided Hausdorff distance to the input (Metro-style sampling)");

@@ -61,6 +61,12 @@ struct RelaxOptions {
   //! How feature (crease and boundary) vertices move: frozen as in the paper, or along their
   //! input backbone polyline after each iteration (relax/feature_lloyd.h).
   relaxation::FeatureRelaxation feature_relaxation = relaxation::FeatureRelaxation::frozen;
+  //! Error pins (relax/error_pins.h): before iterations 10, 30, 50 and 70% of the way (runs of
+  //! at least 10 iterations), every input vertex farther from the mesh than this many edge
+  //! lengths (of the nearest triangle) gets a nearby free vertex moved onto it, which then stays
+  //! within a quarter edge length of it (also in the polish); 0 turns it off. Uniform relaxation
+  //! otherwise cuts off the tips of blades thinner than the edge length (the horse's ears).
+  double pin_far_ratio = 0.0;
   //! Called after each iteration with (iterations done, total); return false to stop early.
   std::function<bool(int iteration, int total)> progress;
 };
@@ -79,6 +85,7 @@ struct RelaxStats {
   std::size_t polished = 0;            //!< repair moves after the last iteration (polish_below_deg)
   std::size_t feature_movable = 0;     //!< feature vertices that may move along their backbone
   std::size_t feature_moves = 0;       //!< their moves, summed over the iterations
+  std::size_t pinned = 0;              //!< vertices moved onto far input vertices and fixed (pin_far_ratio)
   relaxation::RelocatorStats relocation;  //!< patch cache counters at the end (zero for tracing)
 };
 
