@@ -8,6 +8,10 @@
 
 #include <cmath>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace isoremesh::relaxation {
 
 namespace trig_detail {
@@ -83,5 +87,86 @@ inline void sin_cos(double phi, double& s, double& c) {
   s = sign_s * (odd ? cr : sr);
   c = sign_c * (odd ? sr : cr);
 }
+
+#if defined(__SSE2__)
+// Two-lane forms of polar_angle() and sin_cos() with the same operations in the same order, so
+// each lane is bit for bit the scalar result (SSE2 has no FMA to contract into).
+namespace trig_detail {
+
+inline __m128d select(__m128d mask, __m128d a, __m128d b) {
+  return _mm_or_pd(_mm_and_pd(mask, a), _mm_andnot_pd(mask, b));
+}
+// The 64-bit lane mask of a nonzero 32-bit integer in lanes 0 and 1 of v.
+inline __m128d nonzero_mask(__m128i v) {
+  const __m128i wide = _mm_shuffle_epi32(v, _MM_SHUFFLE(1, 1, 0, 0));
+  return _mm_castsi128_pd(_mm_xor_si128(_mm_cmpeq_epi32(wide, _mm_setzero_si128()), _mm_set1_epi32(-1)));
+}
+
+}  // namespace trig_detail
+
+inline __m128d polar_angle2(__m128d y, __m128d x) {
+  using trig_detail::select;
+  const __m128d sign = _mm_set1_pd(-0.0);
+  const __m128d ax = _mm_andnot_pd(sign, x);
+  const __m128d low = _mm_cmple_pd(y, _mm_mul_pd(_mm_set1_pd(0.41421356237309503), ax));
+  const __m128d high = _mm_cmpge_pd(y, _mm_mul_pd(_mm_set1_pd(2.414213562373095), ax));
+  const __m128d num = select(low, y, select(high, _mm_xor_pd(ax, sign), _mm_sub_pd(y, ax)));
+  const __m128d den = select(low, ax, select(high, y, _mm_add_pd(y, ax)));
+  const __m128d base = select(low, _mm_setzero_pd(),
+                              select(high, _mm_set1_pd(1.5707963267948966), _mm_set1_pd(0.7853981633974483)));
+  const __m128d u = _mm_div_pd(num, den);
+  const __m128d z = _mm_mul_pd(u, u);
+  __m128d p = _mm_set1_pd(2.11353731576932463e-02);
+  p = _mm_sub_pd(_mm_mul_pd(p, z), _mm_set1_pd(4.34805221571646222e-02));
+  p = _mm_add_pd(_mm_mul_pd(p, z), _mm_set1_pd(5.68834922680901064e-02));
+  p = _mm_sub_pd(_mm_mul_pd(p, z), _mm_set1_pd(6.64023393042940807e-02));
+  p = _mm_add_pd(_mm_mul_pd(p, z), _mm_set1_pd(7.68995349630685748e-02));
+  p = _mm_sub_pd(_mm_mul_pd(p, z), _mm_set1_pd(9.09077307480841423e-02));
+  p = _mm_add_pd(_mm_mul_pd(p, z), _mm_set1_pd(1.11111061804559458e-01));
+  p = _mm_sub_pd(_mm_mul_pd(p, z), _mm_set1_pd(1.42857141809764665e-01));
+  p = _mm_add_pd(_mm_mul_pd(p, z), _mm_set1_pd(1.99999999988551114e-01));
+  p = _mm_sub_pd(_mm_mul_pd(p, z), _mm_set1_pd(3.33333333333284410e-01));
+  const __m128d t = _mm_add_pd(base, _mm_add_pd(u, _mm_mul_pd(u, _mm_mul_pd(p, z))));
+  const __m128d angle =
+      select(_mm_cmplt_pd(x, _mm_setzero_pd()), _mm_sub_pd(_mm_set1_pd(3.141592653589793), t), t);
+  return _mm_and_pd(_mm_cmpgt_pd(den, _mm_setzero_pd()), angle);  // 0 for (0, 0)
+}
+
+//! Two-lane sin_cos() for |phi| below about 3e9 (the quadrant is taken as a 32-bit integer).
+inline void sin_cos2(__m128d phi, __m128d& s, __m128d& c) {
+  using trig_detail::select;
+  const __m128d x = _mm_mul_pd(phi, _mm_set1_pd(0.6366197723675814));
+  const __m128d half = _mm_set1_pd(0.5);
+  const __m128d rounded = select(_mm_cmplt_pd(x, _mm_setzero_pd()), _mm_sub_pd(x, half), _mm_add_pd(x, half));
+  const __m128i ki = _mm_cvttpd_epi32(rounded);
+  const __m128d k = _mm_cvtepi32_pd(ki);
+  const __m128d r = _mm_sub_pd(_mm_sub_pd(phi, _mm_mul_pd(k, _mm_set1_pd(1.5707963267341256))),
+                               _mm_mul_pd(k, _mm_set1_pd(6.077100506506192e-11)));
+  const __m128d z = _mm_mul_pd(r, r);
+  __m128d ps = _mm_set1_pd(1.58947366518490944e-10);
+  ps = _mm_sub_pd(_mm_mul_pd(ps, z), _mm_set1_pd(2.50507169741027448e-08));
+  ps = _mm_add_pd(_mm_mul_pd(ps, z), _mm_set1_pd(2.75573133764001280e-06));
+  ps = _mm_sub_pd(_mm_mul_pd(ps, z), _mm_set1_pd(1.98412698286502999e-04));
+  ps = _mm_add_pd(_mm_mul_pd(ps, z), _mm_set1_pd(8.33333333332036269e-03));
+  ps = _mm_sub_pd(_mm_mul_pd(ps, z), _mm_set1_pd(1.66666666666666158e-01));
+  const __m128d sr = _mm_add_pd(r, _mm_mul_pd(r, _mm_mul_pd(ps, z)));
+  __m128d pc = _mm_set1_pd(-1.13533796382975746e-11);
+  pc = _mm_add_pd(_mm_mul_pd(pc, z), _mm_set1_pd(2.08755823806639521e-09));
+  pc = _mm_sub_pd(_mm_mul_pd(pc, z), _mm_set1_pd(2.75573130977900858e-07));
+  pc = _mm_add_pd(_mm_mul_pd(pc, z), _mm_set1_pd(2.48015872838811518e-05));
+  pc = _mm_sub_pd(_mm_mul_pd(pc, z), _mm_set1_pd(1.38888888888610948e-03));
+  pc = _mm_add_pd(_mm_mul_pd(pc, z), _mm_set1_pd(4.16666666666664492e-02));
+  const __m128d cr =
+      _mm_add_pd(_mm_sub_pd(_mm_set1_pd(1.0), _mm_mul_pd(half, z)), _mm_mul_pd(_mm_mul_pd(pc, z), z));
+  const __m128i q = _mm_and_si128(ki, _mm_set1_epi32(3));
+  const __m128d odd = trig_detail::nonzero_mask(_mm_and_si128(q, _mm_set1_epi32(1)));
+  const __m128d neg_s = trig_detail::nonzero_mask(_mm_and_si128(q, _mm_set1_epi32(2)));
+  const __m128d neg_c =
+      trig_detail::nonzero_mask(_mm_and_si128(_mm_add_epi32(q, _mm_set1_epi32(1)), _mm_set1_epi32(2)));
+  const __m128d one = _mm_set1_pd(1.0), minus_one = _mm_set1_pd(-1.0);
+  s = _mm_mul_pd(select(neg_s, minus_one, one), select(odd, cr, sr));
+  c = _mm_mul_pd(select(neg_c, minus_one, one), select(odd, sr, cr));
+}
+#endif
 
 }  // namespace isoremesh::relaxation

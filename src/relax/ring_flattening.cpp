@@ -3,7 +3,12 @@
 // angles and their sines/cosines come from the polynomial kernels of fast_trig.h (1–2 ulp).
 #include "relax/ring_flattening.h"
 
+#include <limits>
 #include <numbers>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "relax/fast_trig.h"
 
@@ -38,6 +43,83 @@ bool flatten_ring(const Vec3& centre, std::span<const Vec3> ring, FlatRing& out)
   out.q.resize(n);
   out.phi.resize(n);
   out.radius.resize(n);
+#if defined(__SSE2__)
+  // Two spokes at a time, with the same operations in the same order as the scalar code below
+  // (SSE2 arithmetic, square root and division are IEEE like their scalar forms, and there is no
+  // FMA contraction), so the result is bit for bit the same. The spokes go by coordinate into
+  // scratch, closed (spoke n = spoke 0) and padded to an even count plus one.
+  const std::size_t pairs = (n + 1) / 2;
+  const std::size_t stride = 2 * pairs + 2;
+  out.scratch.resize(4 * stride);
+  double* sx = out.scratch.data();
+  double* sy = sx + stride;
+  double* sz = sy + stride;
+  double* theta = sz + stride;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3 a = ring[i] - centre;
+    sx[i] = a.x;
+    sy[i] = a.y;
+    sz[i] = a.z;
+  }
+  for (std::size_t i = n; i < stride; ++i) {
+    sx[i] = sx[i - n];
+    sy[i] = sy[i - n];
+    sz[i] = sz[i - n];
+  }
+  __m128d ok = _mm_castsi128_pd(_mm_set1_epi32(-1));
+  const __m128d zero = _mm_setzero_pd();
+  const __m128d inf = _mm_set1_pd(std::numeric_limits<double>::infinity());
+  for (std::size_t k = 0; k < pairs; ++k) {
+    const std::size_t i = 2 * k;
+    const __m128d ax = _mm_loadu_pd(sx + i), ay = _mm_loadu_pd(sy + i), az = _mm_loadu_pd(sz + i);
+    const __m128d bx = _mm_loadu_pd(sx + i + 1), by = _mm_loadu_pd(sy + i + 1), bz = _mm_loadu_pd(sz + i + 1);
+    const __m128d r =
+        _mm_sqrt_pd(_mm_add_pd(_mm_add_pd(_mm_mul_pd(ax, ax), _mm_mul_pd(ay, ay)), _mm_mul_pd(az, az)));
+    const __m128d cx = _mm_sub_pd(_mm_mul_pd(ay, bz), _mm_mul_pd(az, by));
+    const __m128d cy = _mm_sub_pd(_mm_mul_pd(az, bx), _mm_mul_pd(ax, bz));
+    const __m128d cz = _mm_sub_pd(_mm_mul_pd(ax, by), _mm_mul_pd(ay, bx));
+    const __m128d s =
+        _mm_sqrt_pd(_mm_add_pd(_mm_add_pd(_mm_mul_pd(cx, cx), _mm_mul_pd(cy, cy)), _mm_mul_pd(cz, cz)));
+    const __m128d d = _mm_add_pd(_mm_add_pd(_mm_mul_pd(ax, bx), _mm_mul_pd(ay, by)), _mm_mul_pd(az, bz));
+    const __m128d t = polar_angle2(s, d);
+    __m128d good = _mm_and_pd(_mm_and_pd(_mm_cmpgt_pd(r, zero), _mm_cmplt_pd(r, inf)), _mm_cmpgt_pd(t, zero));
+    if (i + 1 >= n) good = _mm_unpacklo_pd(good, good);  // the padding lane
+    ok = _mm_and_pd(ok, good);
+    _mm_storeu_pd(theta + i, t);
+    // radius has n entries: store the second lane only when it exists.
+    _mm_storel_pd(&out.radius[i], r);
+    if (i + 1 < n) _mm_storeh_pd(&out.radius[i + 1], r);
+  }
+  if (_mm_movemask_pd(ok) != 3) return false;
+  double total = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    out.phi[i] = total;
+    total += theta[i];
+  }
+  if (!(total > 0.0) || !std::isfinite(total)) return false;
+  out.total_angle = total;
+  const double scale_s = 2.0 * std::numbers::pi / total;
+  const __m128d scale = _mm_set1_pd(scale_s);
+  std::size_t i = 0;
+  for (; i + 1 < n; i += 2) {
+    const __m128d phi = _mm_mul_pd(_mm_loadu_pd(&out.phi[i]), scale);
+    _mm_storeu_pd(&out.phi[i], phi);
+    __m128d s, c;
+    sin_cos2(phi, s, c);
+    const __m128d r = _mm_loadu_pd(&out.radius[i]);
+    const __m128d qx = _mm_mul_pd(r, c), qy = _mm_mul_pd(r, s);
+    _mm_storeu_pd(&out.q[i].x, _mm_unpacklo_pd(qx, qy));
+    _mm_storeu_pd(&out.q[i + 1].x, _mm_unpackhi_pd(qx, qy));
+  }
+  for (; i < n; ++i) {
+    const double phi = out.phi[i] * scale_s;
+    out.phi[i] = phi;
+    double s = 0.0, c = 0.0;
+    sin_cos(phi, s, c);
+    out.q[i] = {out.radius[i] * c, out.radius[i] * s};
+  }
+  return true;
+#else
   double total = 0.0;
   Vec3 a = ring[0] - centre;
   const Vec3 first = a;
@@ -64,6 +146,7 @@ bool flatten_ring(const Vec3& centre, std::span<const Vec3> ring, FlatRing& out)
     out.q[i] = {out.radius[i] * c, out.radius[i] * s};
   }
   return true;
+#endif
 }
 
 }  // namespace isoremesh::relaxation

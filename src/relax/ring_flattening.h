@@ -34,6 +34,8 @@ struct FlatRing {
   std::vector<double> phi;     //!< polar angle of q_i: 0 = phi_0 < phi_1 < ... < phi_{n-1} < 2π
   std::vector<double> radius;  //!< r_i = |x_{w_i} − x_v| (3D), kept by the map
   double total_angle = 0.0;    //!< Θ: sum of the 3D angles at the centre before rescaling
+  //! Scratch of flatten_ring(): the spokes by coordinate (padded, closed) and the 3D angles.
+  std::vector<double> scratch;
 
   [[nodiscard]] int size() const { return static_cast<int>(q.size()); }
   //! The polar angle where sector i ends (phi_{i+1}, or 2π for the last sector).
