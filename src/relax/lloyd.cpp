@@ -5,17 +5,17 @@
 // writes and every sum is taken over fixed chunks in a fixed order.
 #include "relax/lloyd.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
-#include <chrono>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <numbers>
 #include <optional>
 #include <span>
 #include <string>
-
-#include <fmt/format.h>
 
 #include "isoremesh/errors.h"
 #include "relax/delaunay_pass.h"
@@ -29,10 +29,10 @@ namespace isoremesh {
 
 namespace {
 
+using relaxation::agrees_with_reference;
 using relaxation::CellStatus;
 using relaxation::CellWorkspace;
 using relaxation::FlatRing;
-using relaxation::agrees_with_reference;
 using relaxation::kAgree;
 using relaxation::min_angle_sin2;
 using relaxation::WorkerPool;
@@ -110,7 +110,8 @@ struct Kernel {
   //! saves a cache miss into R's face array for each (most of gather()'s time on large meshes).
   const Vec3* vertex_face_normals = nullptr;
 
-  [[nodiscard]] Vec3 reference_normal(const SurfacePoint& a, const SurfacePoint& b, const SurfacePoint& c) const {
+  [[nodiscard]] Vec3 reference_normal(const SurfacePoint& a, const SurfacePoint& b,
+                                      const SurfacePoint& c) const {
     return r.face_normals[a.face] + r.face_normals[b.face] + r.face_normals[c.face];
   }
 
@@ -146,7 +147,8 @@ struct Kernel {
     double worst = std::numeric_limits<double>::infinity();
     const std::size_t n = w.ring_positions.size();
     for (std::size_t i = 0; i < n; ++i)
-      worst = std::min(worst, min_angle_sin2(y, w.ring_positions[i], w.ring_positions[i + 1 < n ? i + 1 : 0]));
+      worst =
+          std::min(worst, min_angle_sin2(y, w.ring_positions[i], w.ring_positions[i + 1 < n ? i + 1 : 0]));
     return worst;
   }
 
@@ -187,7 +189,8 @@ struct Kernel {
     for (std::size_t k = 0; k < count; ++k) {
       const auto loc = relaxation::locate_in_fan(w.flat, targets[k]);
       const Index wj = w.ring[static_cast<std::size_t>(loc.sector)];
-      const Index wk = w.ring[static_cast<std::size_t>(loc.sector) + 1 < n ? static_cast<std::size_t>(loc.sector) + 1 : 0];
+      const Index wk =
+          w.ring[static_cast<std::size_t>(loc.sector) + 1 < n ? static_cast<std::size_t>(loc.sector) + 1 : 0];
       relaxation::RelocationRequest request;
       request.refs = {refs[v], refs[wj], refs[wk]};
       request.positions = {x, positions[wj], positions[wk]};
@@ -204,8 +207,10 @@ struct Kernel {
       for (std::size_t i = 0; i < n && !folds; ++i) {
         const Index a = w.ring[i];
         const Index b = w.ring[i + 1 < n ? i + 1 : 0];
-        folds = !agrees_with_reference(y, positions[a], positions[b], reference_normal(moved.point, refs[a], refs[b])) &&
-                agrees_with_reference(x, positions[a], positions[b], reference_normal(refs[v], refs[a], refs[b]));
+        folds =
+            !agrees_with_reference(y, positions[a], positions[b],
+                                   reference_normal(moved.point, refs[a], refs[b])) &&
+            agrees_with_reference(x, positions[a], positions[b], reference_normal(refs[v], refs[a], refs[b]));
       }
       if (folds) continue;
       best = quality;
@@ -216,7 +221,8 @@ struct Kernel {
     return found;
   }
 
-  Outcome propose(Index v, const SurfacePoint* refs, const Vec3* positions, Workspace& w, Proposal& out) const {
+  Outcome propose(Index v, const SurfacePoint* refs, const Vec3* positions, Workspace& w,
+                  Proposal& out) const {
     const bool any_clip = gather(v, refs, positions, w);
     const Vec3 x = positions[v];
     if (!relaxation::flatten_ring(x, w.ring_positions, w.flat)) return Outcome::skipped;
@@ -277,7 +283,8 @@ struct Kernel {
         const Index b = w.ring[last ? 0 : i + 1];
         if (agrees_with_reference(x, positions[a], positions[b], reference_normal(refs[v], refs[a], refs[b])))
           return Outcome::folded;
-      } else if (sliver_sin2 > 0.0 && squared_norm(normal) < sliver_sin2 * l2 * (la + lb + ll - l2 - std::min({la, lb, ll}))) {
+      } else if (sliver_sin2 > 0.0 &&
+                 squared_norm(normal) < sliver_sin2 * l2 * (la + lb + ll - l2 - std::min({la, lb, ll}))) {
         // The move would make a sliver (smallest angle below the guard angle: sin² of the
         // smallest angle is |n|² over the product of the two longer squared sides). Refuse it
         // unless the triangle was at least as thin before.
@@ -297,25 +304,30 @@ struct Kernel {
 };
 
 void validate(const EvolvingMesh& e, const ReferenceMesh& r, const RelaxOptions& o) {
-  if (o.iterations < 0) throw InvalidOptions(fmt::format("relax: iterations must be >= 0 (got {})", o.iterations));
+  if (o.iterations < 0)
+    throw InvalidOptions(fmt::format("relax: iterations must be >= 0 (got {})", o.iterations));
   if (o.threads < 0) throw InvalidOptions(fmt::format("relax: threads must be >= 0 (got {})", o.threads));
-  if (!std::isfinite(o.density_exponent))
-    throw InvalidOptions("relax: density exponent must be finite");
+  if (!std::isfinite(o.density_exponent)) throw InvalidOptions("relax: density exponent must be finite");
   if (!(o.polish_below_deg >= 0.0 && o.polish_below_deg < 60.0))
-    throw InvalidOptions(fmt::format("relax: polish angle must lie in [0, 60) degrees (got {})", o.polish_below_deg));
+    throw InvalidOptions(
+        fmt::format("relax: polish angle must lie in [0, 60) degrees (got {})", o.polish_below_deg));
   if (!(o.sliver_guard_deg >= 0.0 && o.sliver_guard_deg < 60.0))
-    throw InvalidOptions(fmt::format("relax: sliver guard must lie in [0, 60) degrees (got {})", o.sliver_guard_deg));
+    throw InvalidOptions(
+        fmt::format("relax: sliver guard must lie in [0, 60) degrees (got {})", o.sliver_guard_deg));
   if (!(o.over_relaxation > 0.0 && o.over_relaxation < 2.0))
-    throw InvalidOptions(fmt::format("relax: over-relaxation must lie in (0, 2) (got {})", o.over_relaxation));
+    throw InvalidOptions(
+        fmt::format("relax: over-relaxation must lie in (0, 2) (got {})", o.over_relaxation));
   const Index nv = e.mesh.vertices_size();
   if (e.refs.size() != nv || e.positions.size() != nv || e.flags.size() != nv)
-    throw InvalidInput(fmt::format("relax: evolving mesh has {} vertices but {} surface points, {} positions, {} flags",
-                                   nv, e.refs.size(), e.positions.size(), e.flags.size()));
+    throw InvalidInput(
+        fmt::format("relax: evolving mesh has {} vertices but {} surface points, {} positions, {} flags", nv,
+                    e.refs.size(), e.positions.size(), e.flags.size()));
   for (Index v = 0; v < nv; ++v) {
     if (e.mesh.is_deleted_vertex(v) || e.mesh.is_isolated(v)) continue;
     if (e.refs[v].face >= r.num_faces())
-      throw InvalidInput(fmt::format("relax: vertex {} has its surface point on face {}, but the reference mesh has {} faces",
-                                     v, e.refs[v].face, r.num_faces()));
+      throw InvalidInput(fmt::format(
+          "relax: vertex {} has its surface point on face {}, but the reference mesh has {} faces", v,
+          e.refs[v].face, r.num_faces()));
   }
   if (r.density.size() != r.num_vertices() || r.face_normals.size() != r.num_faces())
     throw InvalidInput("relax: reference mesh lacks densities or face normals");
@@ -376,8 +388,10 @@ class Coloring {
     std::sort(used_.begin(), used_.end());
     std::uint16_t c = 0;
     for (std::uint16_t u : used_) {
-      if (u == c) ++c;
-      else if (u > c) break;
+      if (u == c)
+        ++c;
+      else if (u > c)
+        break;
     }
     return c;
   }
@@ -491,10 +505,9 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
 
   // ρ = d^exponent per vertex, kept in step with the surface points. With constant density
   // (uniform remeshing) the weight cancels from the centroid and is not evaluated at all.
-  const bool constant_density =
-      options.density_exponent == 0.0 ||
-      std::all_of(reference.density.begin(), reference.density.end(),
-                  [&](double d) { return d == reference.density.front(); });
+  const bool constant_density = options.density_exponent == 0.0 ||
+                                std::all_of(reference.density.begin(), reference.density.end(),
+                                            [&](double d) { return d == reference.density.front(); });
   std::vector<double> rho;
   auto weight = [&](const SurfacePoint& p) {
     const double d = reference.density_at(p);
@@ -534,10 +547,15 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
     });
   };
   update_face_normals();
-  const Kernel kernel{mesh.mesh, reference, *relocator, constant_density ? nullptr : &rho, options.over_relaxation,
+  const Kernel kernel{mesh.mesh,
+                      reference,
+                      *relocator,
+                      constant_density ? nullptr : &rho,
+                      options.over_relaxation,
                       options.ring_centroid_fallback,
-                      options.sliver_guard_deg > 0.0 ? std::pow(std::sin(options.sliver_guard_deg * std::numbers::pi / 180.0), 2)
-                                                     : 0.0,
+                      options.sliver_guard_deg > 0.0
+                          ? std::pow(std::sin(options.sliver_guard_deg * std::numbers::pi / 180.0), 2)
+                          : 0.0,
                       vertex_face_normals.data()};
   const bool colored = options.ordering == RelaxOrdering::colored;
 
@@ -587,7 +605,8 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
     if (colored) {
       // Chunks of each colour class, numbered across classes in class order.
       std::size_t total_chunks = 0;
-      for (std::size_t k = 0; k < coloring->classes(); ++k) total_chunks += chunks_of(coloring->members(k).size());
+      for (std::size_t k = 0; k < coloring->classes(); ++k)
+        total_chunks += chunks_of(coloring->members(k).size());
       chunk_stats.assign(total_chunks, ChunkStats{});
       std::size_t first_chunk = 0;
       for (std::size_t k = 0; k < coloring->classes(); ++k) {
@@ -623,7 +642,8 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
         for (std::size_t i = c * kChunk; i < end; ++i) {
           const auto v = static_cast<Index>(i);
           Proposal p;
-          const Outcome o = free[v] ? kernel.propose(v, mesh.refs.data(), mesh.positions.data(), w, p) : Outcome::fixed;
+          const Outcome o =
+              free[v] ? kernel.propose(v, mesh.refs.data(), mesh.positions.data(), w, p) : Outcome::fixed;
           outcome[v] = o;
           step[v] = p.step;
           barrier[v] = p.barrier ? 1 : 0;
@@ -684,7 +704,8 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
       for (Index f = 0; f < m.faces_size(); ++f) {
         if (m.is_deleted_face(f)) continue;
         const auto t = m.face_vertices(f);
-        if (min_angle_sin2(mesh.positions[t[0]], mesh.positions[t[1]], mesh.positions[t[2]]) >= limit) continue;
+        if (min_angle_sin2(mesh.positions[t[0]], mesh.positions[t[1]], mesh.positions[t[2]]) >= limit)
+          continue;
         for (Index v : t)
           if (free[v]) thin.push_back(v);
       }
