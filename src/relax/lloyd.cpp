@@ -49,7 +49,9 @@ constexpr int kPolishDirections = 8;
 
 enum class Outcome : std::uint8_t { fixed, moved, skipped, stationary, folded };
 
-struct Workspace {
+// Per thread, and written all the time (every push_back moves a vector's end): on cache lines of
+// its own, so that the threads' workspaces do not share one (false sharing).
+struct alignas(64) Workspace {
   std::vector<Index> ring;
   std::vector<Vec3> ring_positions;
   std::vector<Vec3> ring_normals;  // normal of the reference face under each neighbour
@@ -614,7 +616,8 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
         const std::size_t chunks = chunks_of(members.size());
         pool.run(chunks, [&](std::size_t c, int thread) {
           Workspace& w = workspaces[static_cast<std::size_t>(thread)];
-          ChunkStats& cs = chunk_stats[first_chunk + c];
+          // Counted locally and stored once: neighbouring chunks' counters share cache lines.
+          ChunkStats cs;
           const std::size_t end = std::min(members.size(), (c + 1) * kChunk);
           for (std::size_t i = c * kChunk; i < end; ++i) {
             const Index v = members[i];
@@ -632,6 +635,7 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
             vertex_face_normals[v] = face_normal_of(p.ref);
             if (!constant_density) rho[v] = weight(p.ref);
           }
+          chunk_stats[first_chunk + c] = cs;
         });
         first_chunk += chunks;
       }
