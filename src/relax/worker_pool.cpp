@@ -16,11 +16,11 @@ namespace {
 constexpr int kSpins = 4000;
 constexpr std::uint64_t kFieldMask = (std::uint64_t{1} << 24) - 1;
 
-constexpr std::uint64_t pack(std::uint32_t job, std::uint64_t tasks, std::uint64_t next) {
-  return (std::uint64_t{job & 0xFFFFU} << 48) | (tasks << 24) | next;
+constexpr std::uint64_t pack(std::uint32_t job, std::uint64_t front, std::uint64_t back) {
+  return (std::uint64_t{job & 0xFFFFU} << 48) | (front << 24) | back;
 }
-constexpr std::uint64_t tasks_of(std::uint64_t w) { return (w >> 24) & kFieldMask; }
-constexpr std::uint64_t next_of(std::uint64_t w) { return w & kFieldMask; }
+constexpr std::uint64_t front_of(std::uint64_t w) { return (w >> 24) & kFieldMask; }
+constexpr std::uint64_t back_of(std::uint64_t w) { return w & kFieldMask; }
 
 inline void cpu_relax() {
 #if defined(__x86_64__) || defined(__i386__)
@@ -55,22 +55,28 @@ void WorkerPool::shut_down() {
 }
 
 void WorkerPool::take_tasks(int thread) {
+  // The caller takes tasks from the front, the workers from the back: callers number tasks in
+  // mesh order, so each thread keeps to its own part of the mesh from one job to the next, and
+  // the vertex data it reads were mostly written by itself (not moved between the cores' caches).
+  const bool from_front = thread == 0;
   std::uint64_t w = work_.load(std::memory_order_acquire);
   for (;;) {
-    const std::uint64_t tasks = tasks_of(w);
-    if (next_of(w) >= tasks) return;
-    if (!work_.compare_exchange_weak(w, w + 1, std::memory_order_acq_rel, std::memory_order_acquire)) continue;
-    // The claimed task keeps the job open, so fn_ and context_ are this job's.
+    const std::uint64_t front = front_of(w), back = back_of(w);
+    if (front >= back) return;
+    const std::uint64_t claimed = from_front ? front : back - 1;
+    const std::uint64_t next = from_front ? w + (std::uint64_t{1} << 24) : w - 1;
+    if (!work_.compare_exchange_weak(w, next, std::memory_order_acq_rel, std::memory_order_acquire)) continue;
+    // The claimed task keeps the job open, so fn_, context_ and tasks_ are this job's.
     if (!cancelled_.load(std::memory_order_relaxed)) {
       try {
-        fn_(context_, static_cast<std::size_t>(next_of(w)), thread);
+        fn_(context_, static_cast<std::size_t>(claimed), thread);
       } catch (...) {
         const std::lock_guard<std::mutex> lock(error_mutex_);
         if (!error_) error_ = std::current_exception();
         cancelled_.store(true, std::memory_order_relaxed);
       }
     }
-    if (done_.fetch_add(1, std::memory_order_acq_rel) + 1 == tasks) done_.notify_one();
+    if (done_.fetch_add(1, std::memory_order_acq_rel) + 1 == tasks_) done_.notify_one();
     w = work_.load(std::memory_order_acquire);
   }
 }
@@ -123,8 +129,9 @@ void WorkerPool::run_erased(std::size_t tasks, TaskFn fn, const void* context) {
   error_ = nullptr;
   cancelled_.store(false, std::memory_order_relaxed);
   done_.store(0, std::memory_order_relaxed);
+  tasks_ = static_cast<std::uint32_t>(tasks);
   ++job_;
-  work_.store(pack(job_, tasks, 0), std::memory_order_release);
+  work_.store(pack(job_, 0, tasks), std::memory_order_release);
   generation_.store(job_, std::memory_order_release);
   generation_.notify_all();
   take_tasks(0);

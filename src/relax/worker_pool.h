@@ -36,7 +36,10 @@ class WorkerPool {
   template <class Body>
   void run(std::size_t tasks, const Body& body) {
     run_erased(
-        tasks, [](const void* context, std::size_t k, int thread) { (*static_cast<const Body*>(context))(k, thread); },
+        tasks,
+        [](const void* context, std::size_t k, int thread) {
+          (*static_cast<const Body*>(context))(k, thread);
+        },
         &body);
   }
 
@@ -53,7 +56,9 @@ class WorkerPool {
   // by a thread that has claimed one of its tasks (so the job cannot have ended meanwhile).
   TaskFn fn_ = nullptr;
   const void* context_ = nullptr;
-  // Job number (16 bits, against ABA), task count (24 bits), next unclaimed task (24 bits).
+  std::uint32_t tasks_ = 0;
+  // Job number (16 bits, against ABA), then the unclaimed tasks [front, back) (24 bits each):
+  // thread 0 claims at the front, the workers at the back.
   std::atomic<std::uint64_t> work_{0};
   std::atomic<std::uint32_t> generation_{0};  // the job number, for sleeping workers
   std::atomic<std::uint32_t> done_{0};        // tasks of the current job that have returned
