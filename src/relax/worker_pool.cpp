@@ -66,7 +66,9 @@ void WorkerPool::take_tasks(int thread) {
     const std::uint64_t claimed = from_front ? front : back - 1;
     const std::uint64_t next = from_front ? w + (std::uint64_t{1} << 24) : w - 1;
     if (!work_.compare_exchange_weak(w, next, std::memory_order_acq_rel, std::memory_order_acquire)) continue;
-    // The claimed task keeps the job open, so fn_, context_ and tasks_ are this job's.
+    // The claimed task keeps the job open, so fn_, context_ and tasks_ are this job's (until
+    // the fetch_add below returns it: tasks_ is read before).
+    const std::uint32_t total = tasks_;
     if (!cancelled_.load(std::memory_order_relaxed)) {
       try {
         fn_(context_, static_cast<std::size_t>(claimed), thread);
@@ -76,7 +78,7 @@ void WorkerPool::take_tasks(int thread) {
         cancelled_.store(true, std::memory_order_relaxed);
       }
     }
-    if (done_.fetch_add(1, std::memory_order_acq_rel) + 1 == tasks_) done_.notify_one();
+    if (done_.fetch_add(1, std::memory_order_acq_rel) + 1 == total) done_.notify_one();
     w = work_.load(std::memory_order_acquire);
   }
 }
