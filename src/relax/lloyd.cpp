@@ -51,7 +51,10 @@ enum class Outcome : std::uint8_t { fixed, moved, skipped, stationary, folded };
 
 // Per thread, and written all the time (every push_back moves a vector's end): on cache lines of
 // its own, so that the threads' workspaces do not share one (false sharing).
+// The ring arrays only grow (to the largest valence seen); the first n entries are the ring of
+// the last gather().
 struct alignas(64) Workspace {
+  std::size_t n = 0;
   std::vector<Index> ring;
   std::vector<Vec3> ring_positions;
   std::vector<Vec3> ring_normals;  // normal of the reference face under each neighbour
@@ -59,6 +62,18 @@ struct alignas(64) Workspace {
   std::vector<std::uint8_t> clip;
   FlatRing flat;
   CellWorkspace cell;
+
+  void grow() {
+    const std::size_t size = 2 * ring.size() + 16;
+    ring.resize(size);
+    ring_positions.resize(size);
+    ring_normals.resize(size);
+    rho_ring.resize(size);
+    clip.resize(size);
+  }
+  [[nodiscard]] std::span<const Vec3> positions() const { return {ring_positions.data(), n}; }
+  [[nodiscard]] std::span<const double> rho() const { return {rho_ring.data(), n}; }
+  [[nodiscard]] std::span<const std::uint8_t> clipped() const { return {clip.data(), n}; }
 };
 
 struct Proposal {
@@ -120,34 +135,33 @@ struct Kernel {
   // The ring of v (counter-clockwise), its positions, reference normals, densities and which
   // link edges are constrained; returns whether any is.
   bool gather(Index v, const SurfacePoint* refs, const Vec3* positions, Workspace& w) const {
-    w.ring.clear();
-    w.ring_positions.clear();
-    w.ring_normals.clear();
-    w.rho_ring.clear();
-    w.clip.clear();
     bool any_clip = false;
     const Index start = m.halfedge(v);
     Index h = start;
+    std::size_t n = 0;
     do {
+      if (n == w.ring.size()) w.grow();
       const Index u = m.to_vertex(h);
-      w.ring.push_back(u);
-      w.ring_positions.push_back(positions[u]);
-      w.ring_normals.push_back(vertex_face_normals ? vertex_face_normals[u] : r.face_normals[refs[u].face]);
-      if (rho) w.rho_ring.push_back((*rho)[u]);
+      w.ring[n] = u;
+      w.ring_positions[n] = positions[u];
+      w.ring_normals[n] = vertex_face_normals ? vertex_face_normals[u] : r.face_normals[refs[u].face];
+      if (rho) w.rho_ring[n] = (*rho)[u];
       // The link edge w_i -> w_{i+1} of the fan triangle (v, w_i, w_{i+1}).
       const Index link = m.next(h);
       const bool clip = m.is_feature_edge(link) || m.is_boundary_edge(link);
-      w.clip.push_back(clip ? 1 : 0);
+      w.clip[n] = clip ? 1 : 0;
       any_clip = any_clip || clip;
+      ++n;
       h = m.ccw_rotated(h);
     } while (h != start);
+    w.n = n;
     return any_clip;
   }
 
   // The smallest angle of v's fan (as sin², which grows with the angle up to 60°) with v at y.
   [[nodiscard]] static double fan_min_sin2(const Vec3& y, const Workspace& w) {
     double worst = std::numeric_limits<double>::infinity();
-    const std::size_t n = w.ring_positions.size();
+    const std::size_t n = w.n;
     for (std::size_t i = 0; i < n; ++i)
       worst =
           std::min(worst, min_angle_sin2(y, w.ring_positions[i], w.ring_positions[i + 1 < n ? i + 1 : 0]));
@@ -160,12 +174,12 @@ struct Kernel {
   bool polish(Index v, const SurfacePoint* refs, const Vec3* positions, Workspace& w, Proposal& out) const {
     const bool any_clip = gather(v, refs, positions, w);
     const Vec3 x = positions[v];
-    if (!relaxation::flatten_ring(x, w.ring_positions, w.flat)) return false;
+    if (!relaxation::flatten_ring(x, w.positions(), w.flat)) return false;
     std::array<relaxation::Vec2, 4 + 2 * kPolishDirections> targets;
     std::size_t count = 0;
     const auto cell = relaxation::weighted_cell_centroid(
-        w.flat, rho ? (*rho)[v] : 1.0, rho ? std::span<const double>(w.rho_ring) : std::span<const double>(),
-        any_clip ? std::span<const std::uint8_t>(w.clip) : std::span<const std::uint8_t>(), w.cell);
+        w.flat, rho ? (*rho)[v] : 1.0, rho ? w.rho() : std::span<const double>(),
+        any_clip ? w.clipped() : std::span<const std::uint8_t>(), w.cell);
     if (cell.status == CellStatus::ok) {
       targets[count++] = cell.centroid;
       targets[count++] = 0.5 * cell.centroid;
@@ -187,7 +201,7 @@ struct Kernel {
     }
     double best = fan_min_sin2(x, w);
     bool found = false;
-    const std::size_t n = w.ring.size();
+    const std::size_t n = w.n;
     for (std::size_t k = 0; k < count; ++k) {
       const auto loc = relaxation::locate_in_fan(w.flat, targets[k]);
       const Index wj = w.ring[static_cast<std::size_t>(loc.sector)];
@@ -227,10 +241,10 @@ struct Kernel {
                   Proposal& out) const {
     const bool any_clip = gather(v, refs, positions, w);
     const Vec3 x = positions[v];
-    if (!relaxation::flatten_ring(x, w.ring_positions, w.flat)) return Outcome::skipped;
+    if (!relaxation::flatten_ring(x, w.positions(), w.flat)) return Outcome::skipped;
     const auto cell = relaxation::weighted_cell_centroid(
-        w.flat, rho ? (*rho)[v] : 1.0, rho ? std::span<const double>(w.rho_ring) : std::span<const double>(),
-        any_clip ? std::span<const std::uint8_t>(w.clip) : std::span<const std::uint8_t>(), w.cell);
+        w.flat, rho ? (*rho)[v] : 1.0, rho ? w.rho() : std::span<const double>(),
+        any_clip ? w.clipped() : std::span<const std::uint8_t>(), w.cell);
     relaxation::Vec2 centroid = cell.centroid;
     if (cell.status != CellStatus::ok) {
       // No usable Voronoi cell (the ring is far from Delaunay, e.g. where R bends sharply at the
@@ -262,7 +276,7 @@ struct Kernel {
     if (!is_finite(y)) return Outcome::skipped;
     // No triangle of the fan that agreed with R may stop agreeing. As agrees_with_reference()
     // on (y, w_i, w_{i+1}), with the spokes from y shared between neighbouring triangles.
-    const std::size_t ring_size = w.ring.size();
+    const std::size_t ring_size = w.n;
     const Vec3 n_y = r.face_normals[moved.point.face];
     const Vec3 e_first = w.ring_positions[0] - y;
     const double l_first = squared_norm(e_first);
