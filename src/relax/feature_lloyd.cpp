@@ -59,7 +59,8 @@ FeatureRelaxer::FeatureRelaxer(const EvolvingMesh& e, const ReferenceMesh& r, Fe
       const bool forward = r.faces[face_of(fe)][static_cast<std::size_t>(edge_of(fe))] == a;
       line.forward[k] = forward ? 1 : 0;
       edge_place[fe] = {b, static_cast<std::uint32_t>(k), forward};
-      if (r.across[fe] != kInvalidIndex) edge_place[r.across[fe]] = {b, static_cast<std::uint32_t>(k), !forward};
+      if (r.across[fe] != kInvalidIndex)
+        edge_place[r.across[fe]] = {b, static_cast<std::uint32_t>(k), !forward};
     }
     line.total = line.length.back();
     // Open: vertices[k] at length[k], the last at the total. Closed: vertices[0] at 0 only.
@@ -220,89 +221,151 @@ double FeatureRelaxer::line_centroid(const Mover& m, double lo, double hi, doubl
 
 // The tangential component, along the flattened crease, of the centroid of v's surface
 // Voronoi cell.
-bool FeatureRelaxer::surface_shift(const EvolvingMesh& e, const Mover& m, double exponent, double& shift) {
+bool FeatureRelaxer::surface_shift(const EvolvingMesh& e, const Mover& m, double exponent, double& shift,
+                                   Scratch& w) const {
   const HalfedgeMesh& mesh = e.mesh;
   const Index v = m.vertex;
-  ring_.clear();
-  ring_positions_.clear();
-  rho_ring_.clear();
-  clip_.clear();
+  w.ring.clear();
+  w.ring_positions.clear();
+  w.rho_ring.clear();
+  w.clip.clear();
   int i_before = -1, i_after = -1;
   bool any_clip = false;
   mesh.for_each_outgoing(v, [&](Index h) {
     const Index u = mesh.to_vertex(h);
-    if (u == m.before) i_before = static_cast<int>(ring_.size());
-    if (u == m.after) i_after = static_cast<int>(ring_.size());
-    ring_.push_back(u);
-    ring_positions_.push_back(e.positions[u]);
-    if (!constant_density_) rho_ring_.push_back(std::pow(r_.density_at(e.refs[u]), exponent));
+    if (u == m.before) i_before = static_cast<int>(w.ring.size());
+    if (u == m.after) i_after = static_cast<int>(w.ring.size());
+    w.ring.push_back(u);
+    w.ring_positions.push_back(e.positions[u]);
+    if (!constant_density_) w.rho_ring.push_back(std::pow(r_.density_at(e.refs[u]), exponent));
     const Index link = mesh.next(h);
     const bool c = mesh.is_feature_edge(link) || mesh.is_boundary_edge(link);
-    clip_.push_back(c ? 1 : 0);
+    w.clip.push_back(c ? 1 : 0);
     any_clip = any_clip || c;
   });
   if (i_before < 0 || i_after < 0) return false;
-  if (!flatten_ring(e.positions[v], ring_positions_, flat_)) return false;
+  if (!flatten_ring(e.positions[v], w.ring_positions, w.flat)) return false;
   const double rho_v = constant_density_ ? 1.0 : std::pow(r_.density_at(e.refs[v]), exponent);
   const auto cell = weighted_cell_centroid(
-      flat_, rho_v, constant_density_ ? std::span<const double>() : std::span<const double>(rho_ring_),
-      any_clip ? std::span<const std::uint8_t>(clip_) : std::span<const std::uint8_t>(), work_);
+      w.flat, rho_v, constant_density_ ? std::span<const double>() : std::span<const double>(w.rho_ring),
+      any_clip ? std::span<const std::uint8_t>(w.clip) : std::span<const std::uint8_t>(), w.work);
   if (cell.status != CellStatus::ok) return false;
-  const Vec2 t = flat_.q[static_cast<std::size_t>(i_after)] - flat_.q[static_cast<std::size_t>(i_before)];
+  const Vec2 t = w.flat.q[static_cast<std::size_t>(i_after)] - w.flat.q[static_cast<std::size_t>(i_before)];
   const double len = norm(t);
   if (!(len > 0.0)) return false;
   shift = dot(cell.centroid, t) / len;
   return std::isfinite(shift);
 }
 
-void FeatureRelaxer::step(EvolvingMesh& e, const FeatureStepOptions& options, std::vector<Index>& moved) {
+bool FeatureRelaxer::step_one(EvolvingMesh& e, const FeatureStepOptions& options, Mover& mv,
+                              Scratch& w) const {
   const double line_exponent = 0.75 * options.density_exponent;
   const HalfedgeMesh& mesh = e.mesh;
-  for (Mover& mv : vertices_) {
-    const double s_before = neighbour_position(mv, true);
-    const double s_after = neighbour_position(mv, false);
-    if (!(s_before < mv.s && mv.s < s_after)) continue;
-    const double lo = 0.5 * (s_before + mv.s), hi = 0.5 * (mv.s + s_after);
-    double target = mv.s;
-    if (mode_ == FeatureRelaxation::surface && !mv.on_boundary) {
-      double shift = 0.0;
-      if (!surface_shift(e, mv, options.density_exponent, shift)) continue;
-      target = mv.s + options.omega * shift;
-    } else {
-      target = mv.s + options.line_omega * (line_centroid(mv, lo, hi, line_exponent) - mv.s);
-    }
-    target = std::clamp(target, lo, hi);
-    if (target == mv.s) continue;
-    const SurfacePoint p = point_at(mv.backbone, target);
-    const Vec3 y = r_.point(p);
-    if (!is_finite(y)) continue;
-    // Fold and sliver guards over the fan, as for surface vertices.
-    const Index v = mv.vertex;
-    const Vec3 x = e.positions[v];
-    bool refused = false;
-    mesh.for_each_outgoing(v, [&](Index h) {
-      if (refused || mesh.is_boundary_halfedge(h)) return;
-      const Index a = mesh.to_vertex(h), b = mesh.to_vertex(mesh.next(h));
-      const Vec3& pa = e.positions[a];
-      const Vec3& pb = e.positions[b];
-      const Vec3 n_old =
-          r_.face_normals[e.refs[v].face] + r_.face_normals[e.refs[a].face] + r_.face_normals[e.refs[b].face];
-      const Vec3 n_new =
-          r_.face_normals[p.face] + r_.face_normals[e.refs[a].face] + r_.face_normals[e.refs[b].face];
-      if (!agrees_with_reference(y, pa, pb, n_new) && agrees_with_reference(x, pa, pb, n_old)) refused = true;
-      if (!refused && options.sliver_sin2 > 0.0) {
-        const double after = min_angle_sin2(y, pa, pb);
-        if (after < options.sliver_sin2 && after < min_angle_sin2(x, pa, pb)) refused = true;
-      }
-    });
-    if (refused) continue;
-    const Line& line = lines_[mv.backbone];
-    mv.s = line.closed ? target - line.total * std::floor(target / line.total) : target;
-    if (line.closed && mv.s >= line.total) mv.s = 0.0;
-    e.refs[v] = p;
-    e.positions[v] = y;
-    moved.push_back(v);
+  const double s_before = neighbour_position(mv, true);
+  const double s_after = neighbour_position(mv, false);
+  if (!(s_before < mv.s && mv.s < s_after)) return false;
+  const double lo = 0.5 * (s_before + mv.s), hi = 0.5 * (mv.s + s_after);
+  double target = mv.s;
+  if (mode_ == FeatureRelaxation::surface && !mv.on_boundary) {
+    double shift = 0.0;
+    if (!surface_shift(e, mv, options.density_exponent, shift, w)) return false;
+    target = mv.s + options.omega * shift;
+  } else {
+    target = mv.s + options.line_omega * (line_centroid(mv, lo, hi, line_exponent) - mv.s);
   }
+  target = std::clamp(target, lo, hi);
+  if (target == mv.s) return false;
+  const SurfacePoint p = point_at(mv.backbone, target);
+  const Vec3 y = r_.point(p);
+  if (!is_finite(y)) return false;
+  // Fold and sliver guards over the fan, as for surface vertices.
+  const Index v = mv.vertex;
+  const Vec3 x = e.positions[v];
+  bool refused = false;
+  mesh.for_each_outgoing(v, [&](Index h) {
+    if (refused || mesh.is_boundary_halfedge(h)) return;
+    const Index a = mesh.to_vertex(h), b = mesh.to_vertex(mesh.next(h));
+    const Vec3& pa = e.positions[a];
+    const Vec3& pb = e.positions[b];
+    const Vec3 n_old =
+        r_.face_normals[e.refs[v].face] + r_.face_normals[e.refs[a].face] + r_.face_normals[e.refs[b].face];
+    const Vec3 n_new =
+        r_.face_normals[p.face] + r_.face_normals[e.refs[a].face] + r_.face_normals[e.refs[b].face];
+    if (!agrees_with_reference(y, pa, pb, n_new) && agrees_with_reference(x, pa, pb, n_old)) refused = true;
+    if (!refused && options.sliver_sin2 > 0.0) {
+      const double after = min_angle_sin2(y, pa, pb);
+      if (after < options.sliver_sin2 && after < min_angle_sin2(x, pa, pb)) refused = true;
+    }
+  });
+  if (refused) return false;
+  const Line& line = lines_[mv.backbone];
+  mv.s = line.closed ? target - line.total * std::floor(target / line.total) : target;
+  if (line.closed && mv.s >= line.total) mv.s = 0.0;
+  e.refs[v] = p;
+  e.positions[v] = y;
+  return true;
+}
+
+// Greedy colouring in mover order: the smallest colour no neighbouring mover in E has. Redone
+// every sweep, since flips change E's adjacency between sweeps.
+void FeatureRelaxer::colour_movers(const HalfedgeMesh& mesh) {
+  constexpr std::uint16_t kNoColour = 0xFFFF;
+  const std::size_t n = vertices_.size();
+  colour_.assign(n, kNoColour);
+  std::size_t classes = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    used_.clear();
+    mesh.for_each_outgoing(vertices_[k].vertex, [&](Index h) {
+      const Index u = mesh.to_vertex(h);
+      if (u < slot_.size() && slot_[u] != kNone && colour_[slot_[u]] != kNoColour)
+        used_.push_back(colour_[slot_[u]]);
+    });
+    std::sort(used_.begin(), used_.end());
+    std::uint16_t c = 0;
+    for (std::uint16_t x : used_) {
+      if (x == c)
+        ++c;
+      else if (x > c)
+        break;
+    }
+    colour_[k] = c;
+    classes = std::max<std::size_t>(classes, std::size_t{c} + 1);
+  }
+  class_start_.assign(classes + 1, 0);
+  for (std::uint16_t c : colour_) ++class_start_[std::size_t{c} + 1];
+  for (std::size_t k = 0; k < classes; ++k) class_start_[k + 1] += class_start_[k];
+  order_.resize(n);
+  std::vector<std::size_t> fill(class_start_.begin(), class_start_.end() - 1);
+  for (std::size_t k = 0; k < n; ++k) order_[fill[colour_[k]]++] = k;
+}
+
+void FeatureRelaxer::step(EvolvingMesh& e, const FeatureStepOptions& options, std::vector<Index>& moved,
+                          WorkerPool* pool) {
+  constexpr std::size_t kChunk = 16;
+  colour_movers(e.mesh);
+  const std::size_t threads = pool ? static_cast<std::size_t>(pool->size()) : 1;
+  if (scratch_.size() < threads) scratch_.resize(threads);
+  moved_flag_.assign(vertices_.size(), 0);
+  for (std::size_t k = 0; k + 1 < class_start_.size(); ++k) {
+    const std::size_t first = class_start_[k];
+    const std::size_t count = class_start_[k + 1] - first;
+    auto run_chunk = [&](std::size_t c, int thread) {
+      Scratch& w = scratch_[static_cast<std::size_t>(thread)];
+      const std::size_t end = std::min(count, (c + 1) * kChunk);
+      for (std::size_t i = c * kChunk; i < end; ++i) {
+        const std::size_t slot = order_[first + i];
+        moved_flag_[slot] = step_one(e, options, vertices_[slot], w) ? 1 : 0;
+      }
+    };
+    const std::size_t chunks = (count + kChunk - 1) / kChunk;
+    if (pool) {
+      pool->run(chunks, run_chunk);
+    } else {
+      for (std::size_t c = 0; c < chunks; ++c) run_chunk(c, 0);
+    }
+  }
+  for (std::size_t i = 0; i < order_.size(); ++i)
+    if (moved_flag_[order_[i]]) moved.push_back(vertices_[order_[i]].vertex);
 }
 
 }  // namespace isoremesh::relaxation

@@ -12,6 +12,7 @@
 #include "mesh/reference_mesh.h"
 #include "relax/ring_flattening.h"
 #include "relax/voronoi_cell.h"
+#include "relax/worker_pool.h"
 
 namespace isoremesh::relaxation {
 
@@ -54,9 +55,12 @@ class FeatureRelaxer {
   //! same backbone).
   [[nodiscard]] std::size_t movable() const { return vertices_.size(); }
 
-  //! One sweep over the movable vertices in a fixed order (serial, so the result does not
-  //! depend on the thread count). Appends the vertices that moved to `moved`.
-  void step(EvolvingMesh& e, const FeatureStepOptions& options, std::vector<Index>& moved);
+  //! One sweep over the movable vertices: Gauss–Seidel over colour classes of the movers (no two
+  //! neighbours in E share a class, so a class can run in parallel on `pool`, and the result
+  //! does not depend on the thread count; without a pool the classes run serially). Appends
+  //! the vertices that moved to `moved`, in class order.
+  void step(EvolvingMesh& e, const FeatureStepOptions& options, std::vector<Index>& moved,
+            WorkerPool* pool = nullptr);
 
   //! Arc-length position of vertex v on its backbone (for tests); negative if v is not movable.
   [[nodiscard]] double arc_position(Index v) const;
@@ -83,7 +87,20 @@ class FeatureRelaxer {
   [[nodiscard]] SurfacePoint point_at(std::uint32_t backbone, double s) const;
   [[nodiscard]] double density_at(std::uint32_t backbone, double s) const;
   [[nodiscard]] double line_centroid(const Mover& m, double lo, double hi, double exponent) const;
-  bool surface_shift(const EvolvingMesh& e, const Mover& m, double exponent, double& shift);
+  // Per-thread scratch of the surface step.
+  struct alignas(64) Scratch {
+    std::vector<Vec3> ring_positions;
+    std::vector<double> rho_ring;
+    std::vector<Index> ring;
+    std::vector<std::uint8_t> clip;
+    FlatRing flat;
+    CellWorkspace work;
+  };
+
+  bool surface_shift(const EvolvingMesh& e, const Mover& m, double exponent, double& shift, Scratch& w) const;
+  //! Moves one mover; true if it moved.
+  bool step_one(EvolvingMesh& e, const FeatureStepOptions& options, Mover& mv, Scratch& w) const;
+  void colour_movers(const HalfedgeMesh& mesh);
 
   const ReferenceMesh& r_;
   FeatureRelaxation mode_;
@@ -91,13 +108,13 @@ class FeatureRelaxer {
   std::vector<Mover> vertices_;
   std::vector<std::size_t> slot_;  // per E vertex: index in vertices_, or npos
   bool constant_density_ = true;
-  // Scratch for the surface step.
-  std::vector<Vec3> ring_positions_;
-  std::vector<double> rho_ring_;
-  std::vector<Index> ring_;
-  std::vector<std::uint8_t> clip_;
-  FlatRing flat_;
-  CellWorkspace work_;
+  std::vector<Scratch> scratch_;
+  // Colour classes of the movers: class k is order_[class_start_[k] .. class_start_[k + 1]).
+  std::vector<std::uint16_t> colour_;
+  std::vector<std::uint16_t> used_;
+  std::vector<std::size_t> order_;
+  std::vector<std::size_t> class_start_;
+  std::vector<std::uint8_t> moved_flag_;
 };
 
 }  // namespace isoremesh::relaxation

@@ -686,9 +686,9 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
       if (!constant_density) update_rho();
     }
     if (feature_relaxer) {
-      // Serial, after the surface vertices: few vertices, and no order that depends on threads.
+      // After the surface vertices, in colour classes of their own (a fixed order for any threads).
       feature_moved.clear();
-      feature_relaxer->step(mesh, feature_step, feature_moved);
+      feature_relaxer->step(mesh, feature_step, feature_moved, &pool);
       stats.feature_moves += feature_moved.size();
       if (!constant_density)
         for (Index v : feature_moved) rho[v] = weight(mesh.refs[v]);
