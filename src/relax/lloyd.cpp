@@ -690,8 +690,10 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
       feature_moved.clear();
       feature_relaxer->step(mesh, feature_step, feature_moved, &pool);
       stats.feature_moves += feature_moved.size();
-      if (!constant_density)
-        for (Index v : feature_moved) rho[v] = weight(mesh.refs[v]);
+      for (Index v : feature_moved) {
+        vertex_face_normals[v] = face_normal_of(mesh.refs[v]);
+        if (!constant_density) rho[v] = weight(mesh.refs[v]);
+      }
     }
     std::size_t moved = 0;
     double step_sum = 0.0;
