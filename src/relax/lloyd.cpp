@@ -5,17 +5,17 @@
 // writes and every sum is taken over fixed chunks in a fixed order.
 #include "relax/lloyd.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
-#include <chrono>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <numbers>
 #include <optional>
 #include <span>
 #include <string>
-
-#include <fmt/format.h>
 
 #include "isoremesh/errors.h"
 #include "relax/delaunay_pass.h"
@@ -30,10 +30,10 @@ namespace isoremesh {
 
 namespace {
 
+using relaxation::agrees_with_reference;
 using relaxation::CellStatus;
 using relaxation::CellWorkspace;
 using relaxation::FlatRing;
-using relaxation::agrees_with_reference;
 using relaxation::kAgree;
 using relaxation::min_angle_sin2;
 using relaxation::WorkerPool;
@@ -67,7 +67,12 @@ bool pin_pass(int it, int total) {
 
 enum class Outcome : std::uint8_t { fixed, moved, skipped, stationary, folded };
 
-struct Workspace {
+// Per thread, and written all the time (every push_back moves a vector's end): on cache lines of
+// its own, so that the threads' workspaces do not share one (false sharing).
+// The ring arrays only grow (to the largest valence seen); the first n entries are the ring of
+// the last gather().
+struct alignas(64) Workspace {
+  std::size_t n = 0;
   std::vector<Index> ring;
   std::vector<Vec3> ring_positions;
   std::vector<Vec3> ring_normals;  // normal of the reference face under each neighbour
@@ -75,6 +80,18 @@ struct Workspace {
   std::vector<std::uint8_t> clip;
   FlatRing flat;
   CellWorkspace cell;
+
+  void grow() {
+    const std::size_t size = 2 * ring.size() + 16;
+    ring.resize(size);
+    ring_positions.resize(size);
+    ring_normals.resize(size);
+    rho_ring.resize(size);
+    clip.resize(size);
+  }
+  [[nodiscard]] std::span<const Vec3> positions() const { return {ring_positions.data(), n}; }
+  [[nodiscard]] std::span<const double> rho() const { return {rho_ring.data(), n}; }
+  [[nodiscard]] std::span<const std::uint8_t> clipped() const { return {clip.data(), n}; }
 };
 
 struct Proposal {
@@ -136,43 +153,44 @@ struct Kernel {
     return tether != nullptr && tether_r2[v] >= 0.0 && squared_norm(y - tether[v]) > tether_r2[v];
   }
 
-  [[nodiscard]] Vec3 reference_normal(const SurfacePoint& a, const SurfacePoint& b, const SurfacePoint& c) const {
+  [[nodiscard]] Vec3 reference_normal(const SurfacePoint& a, const SurfacePoint& b,
+                                      const SurfacePoint& c) const {
     return r.face_normals[a.face] + r.face_normals[b.face] + r.face_normals[c.face];
   }
 
   // The ring of v (counter-clockwise), its positions, reference normals, densities and which
   // link edges are constrained; returns whether any is.
   bool gather(Index v, const SurfacePoint* refs, const Vec3* positions, Workspace& w) const {
-    w.ring.clear();
-    w.ring_positions.clear();
-    w.ring_normals.clear();
-    w.rho_ring.clear();
-    w.clip.clear();
     bool any_clip = false;
     const Index start = m.halfedge(v);
     Index h = start;
+    std::size_t n = 0;
     do {
+      if (n == w.ring.size()) w.grow();
       const Index u = m.to_vertex(h);
-      w.ring.push_back(u);
-      w.ring_positions.push_back(positions[u]);
-      w.ring_normals.push_back(vertex_face_normals ? vertex_face_normals[u] : r.face_normals[refs[u].face]);
-      if (rho) w.rho_ring.push_back((*rho)[u]);
+      w.ring[n] = u;
+      w.ring_positions[n] = positions[u];
+      w.ring_normals[n] = vertex_face_normals ? vertex_face_normals[u] : r.face_normals[refs[u].face];
+      if (rho) w.rho_ring[n] = (*rho)[u];
       // The link edge w_i -> w_{i+1} of the fan triangle (v, w_i, w_{i+1}).
       const Index link = m.next(h);
       const bool clip = m.is_feature_edge(link) || m.is_boundary_edge(link);
-      w.clip.push_back(clip ? 1 : 0);
+      w.clip[n] = clip ? 1 : 0;
       any_clip = any_clip || clip;
+      ++n;
       h = m.ccw_rotated(h);
     } while (h != start);
+    w.n = n;
     return any_clip;
   }
 
   // The smallest angle of v's fan (as sin², which grows with the angle up to 60°) with v at y.
   [[nodiscard]] static double fan_min_sin2(const Vec3& y, const Workspace& w) {
     double worst = std::numeric_limits<double>::infinity();
-    const std::size_t n = w.ring_positions.size();
+    const std::size_t n = w.n;
     for (std::size_t i = 0; i < n; ++i)
-      worst = std::min(worst, min_angle_sin2(y, w.ring_positions[i], w.ring_positions[i + 1 < n ? i + 1 : 0]));
+      worst =
+          std::min(worst, min_angle_sin2(y, w.ring_positions[i], w.ring_positions[i + 1 < n ? i + 1 : 0]));
     return worst;
   }
 
@@ -182,12 +200,12 @@ struct Kernel {
   bool polish(Index v, const SurfacePoint* refs, const Vec3* positions, Workspace& w, Proposal& out) const {
     const bool any_clip = gather(v, refs, positions, w);
     const Vec3 x = positions[v];
-    if (!relaxation::flatten_ring(x, w.ring_positions, w.flat)) return false;
+    if (!relaxation::flatten_ring(x, w.positions(), w.flat)) return false;
     std::array<relaxation::Vec2, 4 + 2 * kPolishDirections> targets;
     std::size_t count = 0;
     const auto cell = relaxation::weighted_cell_centroid(
-        w.flat, rho ? (*rho)[v] : 1.0, rho ? std::span<const double>(w.rho_ring) : std::span<const double>(),
-        any_clip ? std::span<const std::uint8_t>(w.clip) : std::span<const std::uint8_t>(), w.cell);
+        w.flat, rho ? (*rho)[v] : 1.0, rho ? w.rho() : std::span<const double>(),
+        any_clip ? w.clipped() : std::span<const std::uint8_t>(), w.cell);
     if (cell.status == CellStatus::ok) {
       targets[count++] = cell.centroid;
       targets[count++] = 0.5 * cell.centroid;
@@ -209,11 +227,12 @@ struct Kernel {
     }
     double best = fan_min_sin2(x, w);
     bool found = false;
-    const std::size_t n = w.ring.size();
+    const std::size_t n = w.n;
     for (std::size_t k = 0; k < count; ++k) {
       const auto loc = relaxation::locate_in_fan(w.flat, targets[k]);
       const Index wj = w.ring[static_cast<std::size_t>(loc.sector)];
-      const Index wk = w.ring[static_cast<std::size_t>(loc.sector) + 1 < n ? static_cast<std::size_t>(loc.sector) + 1 : 0];
+      const Index wk =
+          w.ring[static_cast<std::size_t>(loc.sector) + 1 < n ? static_cast<std::size_t>(loc.sector) + 1 : 0];
       relaxation::RelocationRequest request;
       request.refs = {refs[v], refs[wj], refs[wk]};
       request.positions = {x, positions[wj], positions[wk]};
@@ -230,8 +249,10 @@ struct Kernel {
       for (std::size_t i = 0; i < n && !folds; ++i) {
         const Index a = w.ring[i];
         const Index b = w.ring[i + 1 < n ? i + 1 : 0];
-        folds = !agrees_with_reference(y, positions[a], positions[b], reference_normal(moved.point, refs[a], refs[b])) &&
-                agrees_with_reference(x, positions[a], positions[b], reference_normal(refs[v], refs[a], refs[b]));
+        folds =
+            !agrees_with_reference(y, positions[a], positions[b],
+                                   reference_normal(moved.point, refs[a], refs[b])) &&
+            agrees_with_reference(x, positions[a], positions[b], reference_normal(refs[v], refs[a], refs[b]));
       }
       if (folds) continue;
       best = quality;
@@ -242,13 +263,14 @@ struct Kernel {
     return found;
   }
 
-  Outcome propose(Index v, const SurfacePoint* refs, const Vec3* positions, Workspace& w, Proposal& out) const {
+  Outcome propose(Index v, const SurfacePoint* refs, const Vec3* positions, Workspace& w,
+                  Proposal& out) const {
     const bool any_clip = gather(v, refs, positions, w);
     const Vec3 x = positions[v];
-    if (!relaxation::flatten_ring(x, w.ring_positions, w.flat)) return Outcome::skipped;
+    if (!relaxation::flatten_ring(x, w.positions(), w.flat)) return Outcome::skipped;
     const auto cell = relaxation::weighted_cell_centroid(
-        w.flat, rho ? (*rho)[v] : 1.0, rho ? std::span<const double>(w.rho_ring) : std::span<const double>(),
-        any_clip ? std::span<const std::uint8_t>(w.clip) : std::span<const std::uint8_t>(), w.cell);
+        w.flat, rho ? (*rho)[v] : 1.0, rho ? w.rho() : std::span<const double>(),
+        any_clip ? w.clipped() : std::span<const std::uint8_t>(), w.cell);
     relaxation::Vec2 centroid = cell.centroid;
     if (cell.status != CellStatus::ok) {
       // No usable Voronoi cell (the ring is far from Delaunay, e.g. where R bends sharply at the
@@ -280,7 +302,7 @@ struct Kernel {
     if (!is_finite(y) || leaves_tether(v, y)) return Outcome::skipped;
     // No triangle of the fan that agreed with R may stop agreeing. As agrees_with_reference()
     // on (y, w_i, w_{i+1}), with the spokes from y shared between neighbouring triangles.
-    const std::size_t ring_size = w.ring.size();
+    const std::size_t ring_size = w.n;
     const Vec3 n_y = r.face_normals[moved.point.face];
     const Vec3 e_first = w.ring_positions[0] - y;
     const double l_first = squared_norm(e_first);
@@ -303,7 +325,8 @@ struct Kernel {
         const Index b = w.ring[last ? 0 : i + 1];
         if (agrees_with_reference(x, positions[a], positions[b], reference_normal(refs[v], refs[a], refs[b])))
           return Outcome::folded;
-      } else if (sliver_sin2 > 0.0 && squared_norm(normal) < sliver_sin2 * l2 * (la + lb + ll - l2 - std::min({la, lb, ll}))) {
+      } else if (sliver_sin2 > 0.0 &&
+                 squared_norm(normal) < sliver_sin2 * l2 * (la + lb + ll - l2 - std::min({la, lb, ll}))) {
         // The move would make a sliver (smallest angle below the guard angle: sin² of the
         // smallest angle is |n|² over the product of the two longer squared sides). Refuse it
         // unless the triangle was at least as thin before.
@@ -323,25 +346,30 @@ struct Kernel {
 };
 
 void validate(const EvolvingMesh& e, const ReferenceMesh& r, const RelaxOptions& o) {
-  if (o.iterations < 0) throw InvalidOptions(fmt::format("relax: iterations must be >= 0 (got {})", o.iterations));
+  if (o.iterations < 0)
+    throw InvalidOptions(fmt::format("relax: iterations must be >= 0 (got {})", o.iterations));
   if (o.threads < 0) throw InvalidOptions(fmt::format("relax: threads must be >= 0 (got {})", o.threads));
-  if (!std::isfinite(o.density_exponent))
-    throw InvalidOptions("relax: density exponent must be finite");
+  if (!std::isfinite(o.density_exponent)) throw InvalidOptions("relax: density exponent must be finite");
   if (!(o.polish_below_deg >= 0.0 && o.polish_below_deg < 60.0))
-    throw InvalidOptions(fmt::format("relax: polish angle must lie in [0, 60) degrees (got {})", o.polish_below_deg));
+    throw InvalidOptions(
+        fmt::format("relax: polish angle must lie in [0, 60) degrees (got {})", o.polish_below_deg));
   if (!(o.sliver_guard_deg >= 0.0 && o.sliver_guard_deg < 60.0))
-    throw InvalidOptions(fmt::format("relax: sliver guard must lie in [0, 60) degrees (got {})", o.sliver_guard_deg));
+    throw InvalidOptions(
+        fmt::format("relax: sliver guard must lie in [0, 60) degrees (got {})", o.sliver_guard_deg));
   if (!(o.over_relaxation > 0.0 && o.over_relaxation < 2.0))
-    throw InvalidOptions(fmt::format("relax: over-relaxation must lie in (0, 2) (got {})", o.over_relaxation));
+    throw InvalidOptions(
+        fmt::format("relax: over-relaxation must lie in (0, 2) (got {})", o.over_relaxation));
   const Index nv = e.mesh.vertices_size();
   if (e.refs.size() != nv || e.positions.size() != nv || e.flags.size() != nv)
-    throw InvalidInput(fmt::format("relax: evolving mesh has {} vertices but {} surface points, {} positions, {} flags",
-                                   nv, e.refs.size(), e.positions.size(), e.flags.size()));
+    throw InvalidInput(
+        fmt::format("relax: evolving mesh has {} vertices but {} surface points, {} positions, {} flags", nv,
+                    e.refs.size(), e.positions.size(), e.flags.size()));
   for (Index v = 0; v < nv; ++v) {
     if (e.mesh.is_deleted_vertex(v) || e.mesh.is_isolated(v)) continue;
     if (e.refs[v].face >= r.num_faces())
-      throw InvalidInput(fmt::format("relax: vertex {} has its surface point on face {}, but the reference mesh has {} faces",
-                                     v, e.refs[v].face, r.num_faces()));
+      throw InvalidInput(fmt::format(
+          "relax: vertex {} has its surface point on face {}, but the reference mesh has {} faces", v,
+          e.refs[v].face, r.num_faces()));
   }
   if (r.density.size() != r.num_vertices() || r.face_normals.size() != r.num_faces())
     throw InvalidInput("relax: reference mesh lacks densities or face normals");
@@ -402,8 +430,10 @@ class Coloring {
     std::sort(used_.begin(), used_.end());
     std::uint16_t c = 0;
     for (std::uint16_t u : used_) {
-      if (u == c) ++c;
-      else if (u > c) break;
+      if (u == c)
+        ++c;
+      else if (u > c)
+        break;
     }
     return c;
   }
@@ -517,10 +547,9 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
 
   // ρ = d^exponent per vertex, kept in step with the surface points. With constant density
   // (uniform remeshing) the weight cancels from the centroid and is not evaluated at all.
-  const bool constant_density =
-      options.density_exponent == 0.0 ||
-      std::all_of(reference.density.begin(), reference.density.end(),
-                  [&](double d) { return d == reference.density.front(); });
+  const bool constant_density = options.density_exponent == 0.0 ||
+                                std::all_of(reference.density.begin(), reference.density.end(),
+                                            [&](double d) { return d == reference.density.front(); });
   std::vector<double> rho;
   auto weight = [&](const SurfacePoint& p) {
     const double d = reference.density_at(p);
@@ -631,7 +660,8 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
     if (colored) {
       // Chunks of each colour class, numbered across classes in class order.
       std::size_t total_chunks = 0;
-      for (std::size_t k = 0; k < coloring->classes(); ++k) total_chunks += chunks_of(coloring->members(k).size());
+      for (std::size_t k = 0; k < coloring->classes(); ++k)
+        total_chunks += chunks_of(coloring->members(k).size());
       chunk_stats.assign(total_chunks, ChunkStats{});
       std::size_t first_chunk = 0;
       for (std::size_t k = 0; k < coloring->classes(); ++k) {
@@ -639,7 +669,8 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
         const std::size_t chunks = chunks_of(members.size());
         pool.run(chunks, [&](std::size_t c, int thread) {
           Workspace& w = workspaces[static_cast<std::size_t>(thread)];
-          ChunkStats& cs = chunk_stats[first_chunk + c];
+          // Counted locally and stored once: neighbouring chunks' counters share cache lines.
+          ChunkStats cs;
           const std::size_t end = std::min(members.size(), (c + 1) * kChunk);
           for (std::size_t i = c * kChunk; i < end; ++i) {
             const Index v = members[i];
@@ -657,6 +688,7 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
             vertex_face_normals[v] = face_normal_of(p.ref);
             if (!constant_density) rho[v] = weight(p.ref);
           }
+          chunk_stats[first_chunk + c] = cs;
         });
         first_chunk += chunks;
       }
@@ -667,7 +699,8 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
         for (std::size_t i = c * kChunk; i < end; ++i) {
           const auto v = static_cast<Index>(i);
           Proposal p;
-          const Outcome o = free[v] ? kernel.propose(v, mesh.refs.data(), mesh.positions.data(), w, p) : Outcome::fixed;
+          const Outcome o =
+              free[v] ? kernel.propose(v, mesh.refs.data(), mesh.positions.data(), w, p) : Outcome::fixed;
           outcome[v] = o;
           step[v] = p.step;
           barrier[v] = p.barrier ? 1 : 0;
@@ -692,9 +725,9 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
       if (!constant_density) update_rho();
     }
     if (feature_relaxer) {
-      // Serial, after the surface vertices: few vertices, and no order that depends on threads.
+      // After the surface vertices, in colour classes of their own (a fixed order for any threads).
       feature_moved.clear();
-      feature_relaxer->step(mesh, feature_step, feature_moved);
+      feature_relaxer->step(mesh, feature_step, feature_moved, &pool);
       stats.feature_moves += feature_moved.size();
       for (Index v : feature_moved) {
         vertex_face_normals[v] = face_normal_of(mesh.refs[v]);
@@ -730,7 +763,8 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
       for (Index f = 0; f < m.faces_size(); ++f) {
         if (m.is_deleted_face(f)) continue;
         const auto t = m.face_vertices(f);
-        if (min_angle_sin2(mesh.positions[t[0]], mesh.positions[t[1]], mesh.positions[t[2]]) >= limit) continue;
+        if (min_angle_sin2(mesh.positions[t[0]], mesh.positions[t[1]], mesh.positions[t[2]]) >= limit)
+          continue;
         for (Index v : t)
           if (free[v]) thin.push_back(v);
       }
