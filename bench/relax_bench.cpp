@@ -4,6 +4,7 @@
 // Usage: bench_relax_bench MESH -n N [--threads T] [--iterations K] [--repeat R]
 //        [--set key=value]... [--features DEG] [--seed S] [--hausdorff] [--out FILE] [--worst K] [--steps]
 // --set keys: omega, ordering (jacobi|colored), fallback (0|1), exponent, flips (0|1), sliver, polish, pin.
+#include <fmt/format.h>
 #include <time.h>
 
 #include <algorithm>
@@ -15,8 +16,6 @@
 #include <numbers>
 #include <string>
 #include <vector>
-
-#include <fmt/format.h>
 
 #include "isoremesh/errors.h"
 #include "isoremesh/io.h"
@@ -94,7 +93,8 @@ void diagnose(const EvolvingMesh& e, const ReferenceMesh& r, Index v) {
     relaxation::CellWorkspace work;
     const auto cell = relaxation::weighted_cell_centroid(flat, 1.0, {}, clip, work);
     const char* names[] = {"ok", "degenerate", "self-intersecting", "no mass"};
-    status = fmt::format("cell {} |c|={:.3g}", names[static_cast<int>(cell.status)], relaxation::norm(cell.centroid));
+    status = fmt::format("cell {} |c|={:.3g}", names[static_cast<int>(cell.status)],
+                         relaxation::norm(cell.centroid));
   }
   double mean = 0.0;
   for (const Vec3& p : ring) mean += norm(p - e.positions[v]);
@@ -102,10 +102,13 @@ void diagnose(const EvolvingMesh& e, const ReferenceMesh& r, Index v) {
   // Spread of the reference normals under the ring: how curved R is at the scale of the ring.
   double min_dot = 1.0;
   const Vec3 n0 = r.face_normals[e.refs[v].face];
-  m.for_each_outgoing(v, [&](Index h) { min_dot = std::min(min_dot, dot(n0, r.face_normals[e.refs[m.to_vertex(h)].face])); });
-  fmt::print("    v{}: valence {} boundary {} feature-valence {} total angle {:.3f} mean spoke {:.3g} min normal dot {:.2f}: {}\n",
-             v, ring.size(), m.is_boundary_vertex(v), m.feature_valence(v), ok ? flat.total_angle : 0.0, mean, min_dot,
-             status);
+  m.for_each_outgoing(
+      v, [&](Index h) { min_dot = std::min(min_dot, dot(n0, r.face_normals[e.refs[m.to_vertex(h)].face])); });
+  fmt::print(
+      "    v{}: valence {} boundary {} feature-valence {} total angle {:.3f} mean spoke {:.3g} min normal "
+      "dot {:.2f}: {}\n",
+      v, ring.size(), m.is_boundary_vertex(v), m.feature_valence(v), ok ? flat.total_angle : 0.0, mean,
+      min_dot, status);
 }
 
 }  // namespace
@@ -159,7 +162,9 @@ int main(int argc, char** argv) {
     }
   }
   if (path.empty() || target == 0) {
-    fmt::print(stderr, "usage: bench_relax_bench MESH -n N [--threads T]... [--iterations K] [--repeat R] [--set k=v]...\n");
+    fmt::print(
+        stderr,
+        "usage: bench_relax_bench MESH -n N [--threads T]... [--iterations K] [--repeat R] [--set k=v]...\n");
     return 2;
   }
   if (thread_counts.empty()) thread_counts = {1, 2};
@@ -189,11 +194,18 @@ int main(int argc, char** argv) {
           ++n;
         });
         const double step = n > 0 ? norm(e.positions[v] - before[v]) / (len / n) : 0.0;
-        const int bin = step < 1e-5 ? 0 : step < 1e-4 ? 1 : step < 1e-3 ? 2 : step < 1e-2 ? 3 : step < 1e-1 ? 4 : 5;
+        const int bin = step < 1e-5   ? 0
+                        : step < 1e-4 ? 1
+                        : step < 1e-3 ? 2
+                        : step < 1e-2 ? 3
+                        : step < 1e-1 ? 4
+                                      : 5;
         ++bins[static_cast<std::size_t>(bin)];
       }
-      fmt::print("iteration {:3d}: step/edge <1e-5 {:5d}  <1e-4 {:5d}  <1e-3 {:5d}  <1e-2 {:5d}  <1e-1 {:5d}  more {:5d}\n",
-                 it + 1, bins[0], bins[1], bins[2], bins[3], bins[4], bins[5]);
+      fmt::print(
+          "iteration {:3d}: step/edge <1e-5 {:5d}  <1e-4 {:5d}  <1e-3 {:5d}  <1e-2 {:5d}  <1e-1 {:5d}  more "
+          "{:5d}\n",
+          it + 1, bins[0], bins[1], bins[2], bins[3], bins[4], bins[5]);
     }
     return 0;
   }
@@ -208,7 +220,8 @@ int main(int argc, char** argv) {
     ro.seed = seed;
     EvolvingMesh start = resample(reference, ro);
     start.permute_vertices(locality_vertex_order(start.mesh.triangles(), start.mesh.vertices_size()));
-    fmt::print("{}: {} -> {} vertices, {} iterations\n", path, reference.num_vertices(), target, options.iterations);
+    fmt::print("{}: {} -> {} vertices, {} iterations\n", path, reference.num_vertices(), target,
+               options.iterations);
     std::uint64_t first_print = 0;
     for (int threads : thread_counts) {
       std::vector<double> wall, cpu;
@@ -232,13 +245,16 @@ int main(int argc, char** argv) {
       const std::uint64_t print = fingerprint(result);
       if (first_print == 0) first_print = print;
       fmt::print(
-          "threads {}: relax wall {:.4f} s (min {:.4f})  cpu {:.4f} s  lloyd {:.4f} flips {:.4f}  | avg min {:.3f}  "
-          "min {:.2f}  max {:.2f}  <30 {:.3f}%  val6 {:.1f}%  | moves {} skipped {} folds {} flips {} polished {} step {:.2e}  "
+          "threads {}: relax wall {:.4f} s (min {:.4f})  cpu {:.4f} s  lloyd {:.4f} flips {:.4f}  | avg min "
+          "{:.3f}  "
+          "min {:.2f}  max {:.2f}  <30 {:.3f}%  val6 {:.1f}%  | moves {} skipped {} folds {} flips {} "
+          "polished {} step {:.2e}  "
           "| {:016x}{}\n",
-          threads, wall[wall.size() / 2], wall.front(), cpu[cpu.size() / 2], stats.seconds_lloyd, stats.seconds_flips,
-          angles.avg_min_angle_deg, angles.min_angle_deg, angles.max_angle_deg, 100.0 * angles.share_min_below_30,
-          100.0 * angles.share_valence_6, stats.moves, stats.skipped, stats.rejected_folds, stats.flips,
-          stats.polished, stats.mean_step_over_edge, print, print == first_print ? "" : "  DIFFERS");
+          threads, wall[wall.size() / 2], wall.front(), cpu[cpu.size() / 2], stats.seconds_lloyd,
+          stats.seconds_flips, angles.avg_min_angle_deg, angles.min_angle_deg, angles.max_angle_deg,
+          100.0 * angles.share_min_below_30, 100.0 * angles.share_valence_6, stats.moves, stats.skipped,
+          stats.rejected_folds, stats.flips, stats.polished, stats.mean_step_over_edge, print,
+          print == first_print ? "" : "  DIFFERS");
       if (worst > 0) {
         std::vector<std::pair<double, Index>> mins;
         for (Index f = 0; f < mesh.faces.size(); ++f) {
@@ -264,13 +280,15 @@ int main(int argc, char** argv) {
         // Where the input is farthest from the result (the backward Hausdorff side, at vertices).
         const TriangleBvh bvh(mesh);
         std::vector<std::pair<double, Index>> far;
-        for (Index v = 0; v < input.positions.size(); ++v) far.push_back({bvh.closest(input.positions[v]).distance, v});
+        for (Index v = 0; v < input.positions.size(); ++v)
+          far.push_back({bvh.closest(input.positions[v]).distance, v});
         std::partial_sort(far.begin(), far.begin() + std::min<std::size_t>(3, far.size()), far.end(),
                           [](const auto& a, const auto& b) { return a.first > b.first; });
         for (std::size_t k = 0; k < 3 && k < far.size(); ++k) {
           const Vec3& p = input.positions[far[k].second];
-          fmt::print("  input vertex {} at ({:.4f}, {:.4f}, {:.4f}) is {:.3e} of the diagonal from the result\n",
-                     far[k].second, p.x, p.y, p.z, far[k].first / d.diagonal);
+          fmt::print(
+              "  input vertex {} at ({:.4f}, {:.4f}, {:.4f}) is {:.3e} of the diagonal from the result\n",
+              far[k].second, p.x, p.y, p.z, far[k].first / d.diagonal);
         }
       }
       if (!out.empty() && threads == thread_counts.front()) write_mesh(out, mesh);

@@ -60,7 +60,8 @@ RemeshResult remesh(const TriangleMesh& input, const RemeshOptions& options) {
   const std::string density_key = "\x01isoremesh-density";
   check_density_options(options.density);
   if (user_density) {
-    check_user_density(options.density.values, input.num_vertices(), options.density.values_name, options.input_name);
+    check_user_density(options.density.values, input.num_vertices(), options.density.values_name,
+                       options.input_name);
     mesh.vertex_properties[density_key] = options.density.values;
   }
   const ValidationReport validation = validate_mesh(mesh, options.input_name);
@@ -84,7 +85,8 @@ RemeshResult remesh(const TriangleMesh& input, const RemeshOptions& options) {
       const Vec3& a = mesh.positions[t[0]];
       area += 0.5 * norm(cross(mesh.positions[t[1]] - a, mesh.positions[t[2]] - a));
     }
-    preprocess_options.slice.spacing = slice_spacing_for_budget(area, options.target_vertices, options.slice_spacing);
+    preprocess_options.slice.spacing =
+        slice_spacing_for_budget(area, options.target_vertices, options.slice_spacing);
   }
   SliceStats slice_stats;
   const ReferenceMesh reference = preprocess(mesh, preprocess_options, options.input_name, &slice_stats);
@@ -132,9 +134,15 @@ RemeshResult remesh(const TriangleMesh& input, const RemeshOptions& options) {
   relax_options.relocation = options.relocation;
   relax_options.patch_cache_mb = options.patch_cache_mb;
   switch (options.feature_relaxation) {
-    case FeatureRelaxation::frozen: relax_options.feature_relaxation = relaxation::FeatureRelaxation::frozen; break;
-    case FeatureRelaxation::line: relax_options.feature_relaxation = relaxation::FeatureRelaxation::line; break;
-    case FeatureRelaxation::surface: relax_options.feature_relaxation = relaxation::FeatureRelaxation::surface; break;
+    case FeatureRelaxation::frozen:
+      relax_options.feature_relaxation = relaxation::FeatureRelaxation::frozen;
+      break;
+    case FeatureRelaxation::line:
+      relax_options.feature_relaxation = relaxation::FeatureRelaxation::line;
+      break;
+    case FeatureRelaxation::surface:
+      relax_options.feature_relaxation = relaxation::FeatureRelaxation::surface;
+      break;
   }
   relax_options.pin_far_ratio = options.pin_far_ratio;
   if (options.progress) {

@@ -19,7 +19,7 @@ Command add_density_command(CLI::App& parent);
 
 //! Exit statuses shared by all subcommands.
 inline constexpr int kExitOk = 0;
-inline constexpr int kExitFailure = 1;     //!< I/O failure or a result that misses a guarantee
-inline constexpr int kExitBadInput = 2;    //!< malformed or invalid input, bad options
+inline constexpr int kExitFailure = 1;   //!< I/O failure or a result that misses a guarantee
+inline constexpr int kExitBadInput = 2;  //!< malformed or invalid input, bad options
 
 }  // namespace isoremesh::cli

@@ -24,7 +24,7 @@ void add_density_options(CLI::App* app, DensityArgs& args, const std::string& de
 //! The DensityOptions for `input` (read from `input_path`): the user values come from the file
 //! or from the PLY property. \throw InvalidOptions for conflicting options, InvalidInput if the
 //! property is missing, ParseError/IOError from the density file.
-DensityOptions make_density_options(const DensityArgs& args, const TriangleMesh& input, const std::string& input_path,
-                                    const std::string& default_mode);
+DensityOptions make_density_options(const DensityArgs& args, const TriangleMesh& input,
+                                    const std::string& input_path, const std::string& default_mode);
 
 }  // namespace isoremesh::cli

@@ -1,4 +1,6 @@
 // `isoremesh remesh INPUT OUTPUT -n N`: read, remesh, write, and print a one-screen summary.
+#include "isoremesh/remesh.h"
+
 #include <fmt/core.h>
 #include <unistd.h>
 
@@ -14,7 +16,6 @@
 #include "isoremesh/feature_edges.h"
 #include "isoremesh/io.h"
 #include "isoremesh/metrics.h"
-#include "isoremesh/remesh.h"
 #include "report.h"
 
 namespace isoremesh::cli {
@@ -116,17 +117,18 @@ int run_remesh(const RemeshArgs& args) {
   }
   timings.push_back({"evaluate", seconds_since(start)});
 
-  const bool topology_ok = same_topology(input_topology, output_topology) && output_topology.degenerate_faces == 0 &&
-                           output_topology.duplicate_faces == 0 && output_topology.oriented;
+  const bool topology_ok = same_topology(input_topology, output_topology) &&
+                           output_topology.degenerate_faces == 0 && output_topology.duplicate_faces == 0 &&
+                           output_topology.oriented;
   const bool count_ok = result.mesh.num_vertices() == args.vertices;
-  const RunSummary summary{args.input, args.output, input,         result,  timings, input_topology,
-                           output_topology, angles,  distance, topology_ok && count_ok};
+  const RunSummary summary{args.input,     args.output,     input,  result,   timings,
+                           input_topology, output_topology, angles, distance, topology_ok && count_ok};
   if (!args.quiet) print_summary(summary);
   for (const auto& warning : result.warnings) fmt::print(stderr, "isoremesh: warning: {}\n", warning);
   if (!args.report.empty()) write_json_report(args.report, summary);
   if (!count_ok) {
-    fmt::print(stderr, "isoremesh: error: the result has {} vertices instead of {}\n", result.mesh.num_vertices(),
-               args.vertices);
+    fmt::print(stderr, "isoremesh: error: the result has {} vertices instead of {}\n",
+               result.mesh.num_vertices(), args.vertices);
     return kExitFailure;
   }
   if (!topology_ok) {
@@ -143,10 +145,12 @@ Command add_remesh_command(CLI::App& parent) {
   Command command;
   CLI::App* app = parent.add_subcommand(
       "remesh",
-      "Remesh INPUT into an isotropic mesh with exactly N vertices and the same topology, and write it to OUTPUT.\n"
+      "Remesh INPUT into an isotropic mesh with exactly N vertices and the same topology, and write it to "
+      "OUTPUT.\n"
       "Formats (by extension): .obj .off .ply .stl. Prints a summary of time per stage and quality.");
   app->add_option("input", args->input, "Input mesh: an orientable 2-manifold triangle mesh")->required();
-  app->add_option("output", args->output, "Output mesh; written to a temporary file, then renamed")->required();
+  app->add_option("output", args->output, "Output mesh; written to a temporary file, then renamed")
+      ->required();
   app->add_option("-n,--vertices", args->vertices, "Exact number of vertices of the result")
       ->required()
       ->check(CLI::PositiveNumber);
@@ -155,61 +159,73 @@ Command add_remesh_command(CLI::App& parent) {
       ->check(CLI::NonNegativeNumber);
   app->add_option("--seed", args->seed, "Seed of the random sampler: the same seed gives the same output")
       ->capture_default_str();
-  app->add_option("--threads", args->threads,
-                  "Worker threads for relaxation and evaluation (0 = all cores); the output does not depend on it")
+  app->add_option(
+         "--threads", args->threads,
+         "Worker threads for relaxation and evaluation (0 = all cores); the output does not depend on it")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
-  app->add_option("--features", args->features,
-                  "Keep sharp features: edges whose face normals differ by at least DEG degrees become creases "
-                  "(boundary edges always are); off by default")
+  app->add_option(
+         "--features", args->features,
+         "Keep sharp features: edges whose face normals differ by at least DEG degrees become creases "
+         "(boundary edges always are); off by default")
       ->check(CLI::Range(0.0, 180.0));
-  app->add_option("--corner-angle", args->corner_angle,
-                  "Also make a corner where a feature line or boundary turns by more than DEG degrees; off by default")
+  app->add_option(
+         "--corner-angle", args->corner_angle,
+         "Also make a corner where a feature line or boundary turns by more than DEG degrees; off by default")
       ->check(CLI::Range(0.0, 180.0));
   app->add_option("--min-feature-length", args->min_feature_length,
                   "Ignore crease lines shorter than this fraction of the bounding-box diagonal (scan noise); "
                   "boundaries are always kept")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
-  app->add_option("--feature-tolerance", args->feature_tolerance,
-                  "Sample feature lines more densely where they bend, so that they deviate from the input's by at "
-                  "most this fraction of the bounding-box diagonal (0: uniform spacing as in the paper)")
+  app->add_option(
+         "--feature-tolerance", args->feature_tolerance,
+         "Sample feature lines more densely where they bend, so that they deviate from the input's by at "
+         "most this fraction of the bounding-box diagonal (0: uniform spacing as in the paper)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
-  app->add_option("--feature-edges", args->feature_edges,
-                  "Also keep these edges as features: a text file with one edge per line as two 0-based input "
-                  "vertex indices ('#' starts a comment)")
+  app->add_option(
+         "--feature-edges", args->feature_edges,
+         "Also keep these edges as features: a text file with one edge per line as two 0-based input "
+         "vertex indices ('#' starts a comment)")
       ->check(CLI::ExistingFile);
-  app->add_option("--write-features", args->write_features,
-                  "Write the result's feature edges (creases and boundary) to this file, in the --feature-edges format");
-  app->add_option("--feature-relaxation", args->feature_relaxation,
-                  "How feature (crease and boundary) vertices move in relaxation: 'frozen' (they stay where "
-                  "resampling put them, as in the paper), 'line' (1D Lloyd along their input feature line) or "
-                  "'surface' (along the line, by the tangential part of their surface Voronoi cell's centroid). "
-                  "Feature vertices always stay exactly on their input line, in order; corners never move")
+  app->add_option(
+      "--write-features", args->write_features,
+      "Write the result's feature edges (creases and boundary) to this file, in the --feature-edges format");
+  app->add_option(
+         "--feature-relaxation", args->feature_relaxation,
+         "How feature (crease and boundary) vertices move in relaxation: 'frozen' (they stay where "
+         "resampling put them, as in the paper), 'line' (1D Lloyd along their input feature line) or "
+         "'surface' (along the line, by the tangential part of their surface Voronoi cell's centroid). "
+         "Feature vertices always stay exactly on their input line, in order; corners never move")
       ->capture_default_str()
       ->check(CLI::IsMember({"frozen", "line", "surface"}));
   add_density_options(app, args->density, "uniform");
-  app->add_option("--density-exponent", args->density_exponent,
-                  "Lloyd relaxation weights the Voronoi cells by density^E; 2 keeps the vertex density proportional "
-                  "to the density field (ALGORITHM.md §9)")
+  app->add_option(
+         "--density-exponent", args->density_exponent,
+         "Lloyd relaxation weights the Voronoi cells by density^E; 2 keeps the vertex density proportional "
+         "to the density field (ALGORITHM.md §9)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
-  app->add_option("--relocation", args->relocation,
-                  "How relaxed vertices return onto the input: 'trace' (straightest paths; deterministic, no memory) "
-                  "or 'patch' (the paper's mean-value-parametrised patches with a cache; slower, and the output can "
-                  "then depend on --threads)")
+  app->add_option(
+         "--relocation", args->relocation,
+         "How relaxed vertices return onto the input: 'trace' (straightest paths; deterministic, no memory) "
+         "or 'patch' (the paper's mean-value-parametrised patches with a cache; slower, and the output can "
+         "then depend on --threads)")
       ->capture_default_str()
       ->check(CLI::IsMember({"trace", "patch"}));
-  app->add_option("--patch-cache-mb", args->patch_cache_mb,
-                  "With --relocation patch: cache memory in MiB above which the 20% least recently used patches "
-                  "are evicted")
+  app->add_option(
+         "--patch-cache-mb", args->patch_cache_mb,
+         "With --relocation patch: cache memory in MiB above which the 20% least recently used patches "
+         "are evicted")
       ->capture_default_str();
-  app->add_flag("--slice", args->slice,
-                "Slice the input with a regular grid of planes before remeshing (for CAD tessellations with long "
-                "skinny triangles; the surface is unchanged, the patches of relocation come out rounder)");
-  app->add_option("--slice-spacing", args->slice_spacing,
-                  "With --slice: the grid spacing as a multiple of the target edge length (from N and the area)")
+  app->add_flag(
+      "--slice", args->slice,
+      "Slice the input with a regular grid of planes before remeshing (for CAD tessellations with long "
+      "skinny triangles; the surface is unchanged, the patches of relocation come out rounder)");
+  app->add_option(
+         "--slice-spacing", args->slice_spacing,
+         "With --slice: the grid spacing as a multiple of the target edge length (from N and the area)")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
   app->add_option(
@@ -224,7 +240,8 @@ Command add_remesh_command(CLI::App& parent) {
                 "Also measure the two-sided Hausdorff distance to the input (Metro-style sampling)");
   app->add_flag("--single-precision", args->single_precision, "Write coordinates as 32-bit floats");
   app->add_flag("--ascii", args->ascii, "Write PLY and STL as text instead of binary");
-  app->add_flag("--triangulate", args->triangulate, "Fan-triangulate input polygons instead of rejecting them");
+  app->add_flag("--triangulate", args->triangulate,
+                "Fan-triangulate input polygons instead of rejecting them");
   app->add_flag("-q,--quiet", args->quiet, "Print nothing but errors and warnings");
   command.app = app;
   command.run = [args] { return run_remesh(*args); };

@@ -15,8 +15,9 @@ namespace isoremesh::cli {
 
 namespace {
 std::string topology_line(const Topology& t) {
-  return fmt::format("{} component{}, genus {}, {} boundary loop{}", t.components, t.components == 1 ? "" : "s",
-                     t.genus, t.boundary_loops, t.boundary_loops == 1 ? "" : "s");
+  return fmt::format("{} component{}, genus {}, {} boundary loop{}", t.components,
+                     t.components == 1 ? "" : "s", t.genus, t.boundary_loops,
+                     t.boundary_loops == 1 ? "" : "s");
 }
 
 // Peak resident set size of this process so far: read, remesh, write and evaluation (Linux reports
@@ -43,23 +44,27 @@ void print_summary(const RunSummary& s) {
   }
   fmt::print("  time     {:.3f} s   ({})\n", total, stages.substr(0, stages.size() - 2));
   fmt::print("  memory   peak resident {:.1f} MiB\n", peak_rss_mib());
-  fmt::print("  quality  avg min angle {:.2f} deg   min angle {:.2f} deg   max angle {:.2f} deg   < 30 deg {:.2f}%\n",
-             s.angles.avg_min_angle_deg, s.angles.min_angle_deg, s.angles.max_angle_deg,
-             100.0 * s.angles.share_min_below_30);
+  fmt::print(
+      "  quality  avg min angle {:.2f} deg   min angle {:.2f} deg   max angle {:.2f} deg   < 30 deg "
+      "{:.2f}%\n",
+      s.angles.avg_min_angle_deg, s.angles.min_angle_deg, s.angles.max_angle_deg,
+      100.0 * s.angles.share_min_below_30);
   fmt::print("           valence 6: {:.1f}%\n", 100.0 * s.angles.share_valence_6);
   if (s.distance) {
-    fmt::print("  distance Hausdorff {:.3e} of the bbox diagonal (Metro box {:.3e}), mean {:.3e}, rms {:.3e}\n",
-               s.distance->relative_hausdorff, s.distance->metro_relative_hausdorff,
-               s.distance->mean / s.distance->diagonal, s.distance->rms / s.distance->diagonal);
+    fmt::print(
+        "  distance Hausdorff {:.3e} of the bbox diagonal (Metro box {:.3e}), mean {:.3e}, rms {:.3e}\n",
+        s.distance->relative_hausdorff, s.distance->metro_relative_hausdorff,
+        s.distance->mean / s.distance->diagonal, s.distance->rms / s.distance->diagonal);
   }
   if (r.resample.backbones > 0)
     fmt::print("  features {} backbones ({} open), {} corners, {} feature vertices, {} feature edges\n",
                r.resample.backbones, r.resample.open_backbones, r.resample.corners, r.feature_vertices,
                r.feature_edges.size());
   if (r.density.mode != DensityMode::uniform)
-    fmt::print("  density  {} : min {:.3g}  p5 {:.3g}  median {:.3g}  p95 {:.3g}  max {:.3g}  (max/min {:.3g})\n",
-               r.density.mode == DensityMode::curvature ? "curvature" : "user", r.density.min, r.density.p05,
-               r.density.p50, r.density.p95, r.density.max, r.density.ratio());
+    fmt::print(
+        "  density  {} : min {:.3g}  p5 {:.3g}  median {:.3g}  p95 {:.3g}  max {:.3g}  (max/min {:.3g})\n",
+        r.density.mode == DensityMode::curvature ? "curvature" : "user", r.density.min, r.density.p05,
+        r.density.p50, r.density.p95, r.density.max, r.density.ratio());
   if (r.slice.enabled)
     fmt::print("  slice    {} faces -> {}, {} vertices -> {}, {} edges cut, grid spacing {:.4g}\n",
                r.slice.faces_before, r.slice.faces_after, r.slice.vertices_before, r.slice.vertices_after,
@@ -71,15 +76,16 @@ void print_summary(const RunSummary& s) {
       "  relax    {} iterations, {} moves, {} refused, {} flips, {} pinned, last mean step {:.2e} edge\n",
       r.relax.iterations, r.relax.moves, r.relax.skipped, r.relax.flips, r.relax.pinned, r.relax.mean_step);
   if (r.relax.feature_movable > 0)
-    fmt::print("  features {} of {} feature vertices moved along their lines ({} moves)\n", r.relax.feature_movable,
-               r.feature_vertices, r.relax.feature_moves);
+    fmt::print("  features {} of {} feature vertices moved along their lines ({} moves)\n",
+               r.relax.feature_movable, r.feature_vertices, r.relax.feature_moves);
   if (r.relax.relocation == RelocationMethod::patch && r.relax.cache_hits + r.relax.cache_misses > 0) {
     const std::size_t lookups = r.relax.cache_hits + r.relax.cache_misses;
-    fmt::print("  patches  {} hits, {} misses ({:.1f}% hit), {} evictions, peak {:.1f} MiB, {} failed\n",
-               r.relax.cache_hits, r.relax.cache_misses,
-               lookups > 0 ? 100.0 * static_cast<double>(r.relax.cache_hits) / static_cast<double>(lookups) : 0.0,
-               r.relax.cache_evictions, static_cast<double>(r.relax.cache_peak_bytes) / (1024.0 * 1024.0),
-               r.relax.patch_failures);
+    fmt::print(
+        "  patches  {} hits, {} misses ({:.1f}% hit), {} evictions, peak {:.1f} MiB, {} failed\n",
+        r.relax.cache_hits, r.relax.cache_misses,
+        lookups > 0 ? 100.0 * static_cast<double>(r.relax.cache_hits) / static_cast<double>(lookups) : 0.0,
+        r.relax.cache_evictions, static_cast<double>(r.relax.cache_peak_bytes) / (1024.0 * 1024.0),
+        r.relax.patch_failures);
   }
   fmt::print("  result   {}\n", s.ok ? "ok: exact vertex count and the input's topology" : "FAILED");
 }
@@ -139,8 +145,12 @@ void write_json_report(const std::string& path, const RunSummary& s) {
                   {"max", r.density.max},
                   {"mean", r.density.mean},
                   {"ratio", r.density.ratio()},
-                  {"percentiles", {{"5", r.density.p05}, {"25", r.density.p25}, {"50", r.density.p50},
-                                   {"75", r.density.p75}, {"95", r.density.p95}}}};
+                  {"percentiles",
+                   {{"5", r.density.p05},
+                    {"25", r.density.p25},
+                    {"50", r.density.p50},
+                    {"75", r.density.p75},
+                    {"95", r.density.p95}}}};
   if (r.slice.enabled) {
     j["slice"] = {{"spacing", r.slice.spacing},
                   {"faces_before", r.slice.faces_before},

@@ -53,13 +53,14 @@ FeatureReport features_of(const TriangleMesh& mesh, const StatsArgs& args) {
 }
 
 struct FeatureComparison {
-  double distance = 0.0;        // reference feature edges -> mesh feature edges
+  double distance = 0.0;         // reference feature edges -> mesh feature edges
   std::size_t corners_kept = 0;  // reference corners found at exactly their position in the mesh
   std::size_t corners = 0;
 };
 
 FeatureComparison compare_features(const TriangleMesh& mesh, const FeatureSkeletonInfo& mesh_features,
-                                   const TriangleMesh& reference, const FeatureSkeletonInfo& reference_features) {
+                                   const TriangleMesh& reference,
+                                   const FeatureSkeletonInfo& reference_features) {
   FeatureComparison c;
   c.distance = feature_edge_distance(reference, reference_features.edges, mesh, mesh_features.edges);
   std::vector<Vec3> positions = mesh.positions;
@@ -69,7 +70,8 @@ FeatureComparison compare_features(const TriangleMesh& mesh, const FeatureSkelet
   std::sort(positions.begin(), positions.end(), less);
   c.corners = reference_features.corners.size();
   for (Index v : reference_features.corners)
-    if (std::binary_search(positions.begin(), positions.end(), reference.positions[v], less)) ++c.corners_kept;
+    if (std::binary_search(positions.begin(), positions.end(), reference.positions[v], less))
+      ++c.corners_kept;
   return c;
 }
 
@@ -199,7 +201,9 @@ std::string yes_no(bool ok, std::size_t bad, const char* what) {
   return ok ? "yes" : fmt::format("no ({} {})", bad, what);
 }
 
-std::string percent(double share) { return std::isfinite(share) ? fmt::format("{:.2f} %", 100.0 * share) : "-"; }
+std::string percent(double share) {
+  return std::isfinite(share) ? fmt::format("{:.2f} %", 100.0 * share) : "-";
+}
 std::string degrees(double deg) { return std::isfinite(deg) ? fmt::format("{:.2f}°", deg) : "-"; }
 std::string genus_text(const Topology& t) { return t.genus >= 0 ? std::to_string(t.genus) : "undefined"; }
 
@@ -236,7 +240,8 @@ std::vector<Row> mesh_rows(const std::vector<const MeshReport*>& reports) {
   add("edges", [](const MeshReport& r) { return std::to_string(r.topology.edges); });
   add("components", [](const MeshReport& r) { return std::to_string(r.topology.components); });
   add("boundary loops", [](const MeshReport& r) { return std::to_string(r.topology.boundary_loops); });
-  add("Euler characteristic", [](const MeshReport& r) { return std::to_string(r.topology.euler_characteristic); });
+  add("Euler characteristic",
+      [](const MeshReport& r) { return std::to_string(r.topology.euler_characteristic); });
   add("genus", [](const MeshReport& r) { return genus_text(r.topology); });
   add("edge-manifold", [](const MeshReport& r) {
     return yes_no(r.topology.edge_manifold, r.topology.non_manifold_edges, "edges");
@@ -257,7 +262,8 @@ std::vector<Row> mesh_rows(const std::vector<const MeshReport*>& reports) {
   add("valence <= 3", [](const MeshReport& r) { return valence_share(r.angles, 0, 3); });
   for (int v = 4; v <= 8; ++v)
     add(fmt::format("valence {}", v), [v](const MeshReport& r) { return valence_share(r.angles, v, v); });
-  add("valence >= 9", [](const MeshReport& r) { return valence_share(r.angles, 9, std::numeric_limits<int>::max()); });
+  add("valence >= 9",
+      [](const MeshReport& r) { return valence_share(r.angles, 9, std::numeric_limits<int>::max()); });
   return rows;
 }
 
@@ -269,8 +275,12 @@ std::size_t width(const std::string& s) {
   return n;
 }
 
-std::string pad(const std::string& s, std::size_t w) { return s + std::string(w > width(s) ? w - width(s) : 0, ' '); }
-std::string pad_left(const std::string& s, std::size_t w) { return std::string(w > width(s) ? w - width(s) : 0, ' ') + s; }
+std::string pad(const std::string& s, std::size_t w) {
+  return s + std::string(w > width(s) ? w - width(s) : 0, ' ');
+}
+std::string pad_left(const std::string& s, std::size_t w) {
+  return std::string(w > width(s) ? w - width(s) : 0, ' ') + s;
+}
 
 void print_table(const std::vector<std::string>& header, const std::vector<Row>& rows) {
   std::size_t label_width = 0;
@@ -300,9 +310,10 @@ void print_distance(const DistanceStats& d, double seconds, bool same) {
   const double diag = d.diagonal;
   std::vector<Row> rows{
       {"Hausdorff", {distance_text(d.hausdorff, diag)}},
-      {"  / Metro box diagonal", {std::isfinite(d.metro_relative_hausdorff)
-                                      ? fmt::format("{:.4f} e-3", 1e3 * d.metro_relative_hausdorff)
-                                      : "-"}},
+      {"  / Metro box diagonal",
+       {std::isfinite(d.metro_relative_hausdorff)
+            ? fmt::format("{:.4f} e-3", 1e3 * d.metro_relative_hausdorff)
+            : "-"}},
       {"  mesh -> reference", {distance_text(d.forward_max, diag)}},
       {"  reference -> mesh", {distance_text(d.backward_max, diag)}},
       {"mean", {distance_text(d.mean, diag)}},
@@ -363,7 +374,8 @@ int run_stats(const StatsArgs& args) {
     if (feature_comparison) {
       const double diag = distance ? distance->diagonal : 0.0;
       j["feature_distance"] = {{"distance", number(feature_comparison->distance)},
-                               {"relative", number(diag > 0.0 ? feature_comparison->distance / diag : std::numeric_limits<double>::quiet_NaN())},
+                               {"relative", number(diag > 0.0 ? feature_comparison->distance / diag
+                                                              : std::numeric_limits<double>::quiet_NaN())},
                                {"reference_corners", feature_comparison->corners},
                                {"reference_corners_kept", feature_comparison->corners_kept}};
     }
@@ -401,18 +413,22 @@ int run_stats(const StatsArgs& args) {
 Command add_stats_command(CLI::App& parent) {
   auto args = std::make_shared<StatsArgs>();
   Command command;
-  CLI::App* app = parent.add_subcommand(
-      "stats",
-      "Report counts, topology, manifoldness, triangle quality (Min∠, Avg∠, share under 30°) and valences of MESH.\n"
-      "With --ref, also the two-sided Hausdorff, mean and RMS distance to REF (Metro-style sampling) and whether\n"
-      "both have the same topology. Broken meshes are reported on, not rejected; polygons are fan-triangulated.");
+  CLI::App* app = parent.add_subcommand("stats",
+                                        "Report counts, topology, manifoldness, triangle quality (Min∠, "
+                                        "Avg∠, share under 30°) and valences of MESH.\n"
+                                        "With --ref, also the two-sided Hausdorff, mean and RMS distance to "
+                                        "REF (Metro-style sampling) and whether\n"
+                                        "both have the same topology. Broken meshes are reported on, not "
+                                        "rejected; polygons are fan-triangulated.");
   app->add_option("mesh", args->mesh, "Mesh to measure (.obj .off .ply .stl)")->required();
-  app->add_option("--ref", args->reference, "Reference mesh to measure the distance to (e.g. the remesher's input)");
+  app->add_option("--ref", args->reference,
+                  "Reference mesh to measure the distance to (e.g. the remesher's input)");
   app->add_flag("--json", args->json, "Print a JSON object instead of a table");
-  app->add_option("--features", args->features,
-                  "Also report the feature skeleton (creases of at least DEG degrees, and the boundary); with --ref, "
-                  "the distance from the reference's feature edges to the mesh's and how many reference corners "
-                  "the mesh keeps exactly")
+  app->add_option(
+         "--features", args->features,
+         "Also report the feature skeleton (creases of at least DEG degrees, and the boundary); with --ref, "
+         "the distance from the reference's feature edges to the mesh's and how many reference corners "
+         "the mesh keeps exactly")
       ->check(CLI::Range(0.0, 180.0));
   app->add_option("--corner-angle", args->corner_angle,
                   "With --features: feature lines turning by more than DEG degrees make corners")

@@ -96,7 +96,8 @@ Args parse(int argc, char** argv) {
   if (positional.size() != 2) usage("expected IN and OUT");
   args.input = positional[0];
   args.output = positional[1];
-  if ((args.edge_length > 0.0) == (args.vertices > 0)) usage("give exactly one of --edge-length and --vertices");
+  if ((args.edge_length > 0.0) == (args.vertices > 0))
+    usage("give exactly one of --edge-length and --vertices");
   if (args.max_runs < 1) usage("--max-runs must be positive");
   return args;
 }
@@ -216,7 +217,8 @@ int run(const Args& args) {
       if (calibration.size() >= 2) {
         const RunResult& a = calibration[calibration.size() - 2];
         const double dl = std::log(r.edge_length) - std::log(a.edge_length);
-        const double dn = std::log(static_cast<double>(r.vertices)) - std::log(static_cast<double>(a.vertices));
+        const double dn =
+            std::log(static_cast<double>(r.vertices)) - std::log(static_cast<double>(a.vertices));
         // A secant slope far from -2 comes from the count's jitter, not from the trend.
         if (std::abs(dl) > 1e-12 && dn / dl < -1.0 && dn / dl > -4.0) slope = dn / dl;
       }
@@ -233,8 +235,8 @@ int run(const Args& args) {
 
   std::ostringstream s;
   s.precision(17);
-  s << "{\"input\": \"" << args.input << "\", \"output\": \"" << args.output << "\", \"input_vertices\": "
-    << input.number_of_vertices() << ", \"iterations\": " << args.iterations
+  s << "{\"input\": \"" << args.input << "\", \"output\": \"" << args.output
+    << "\", \"input_vertices\": " << input.number_of_vertices() << ", \"iterations\": " << args.iterations
     << ", \"features_deg\": " << args.features_deg << ", \"result\": " << json_run(best)
     << ", \"read_seconds\": " << read_seconds << ", \"write_seconds\": " << write_seconds;
   if (!calibration.empty()) {

@@ -31,11 +31,11 @@ enum class DensityMode {
 //! they lower the Hausdorff error by about 35–40% against uniform remeshing at the same count.
 struct DensityOptions {
   DensityMode mode = DensityMode::uniform;
-  double contrast = 2.0;            //!< γ > 0: larger concentrates the samples more on curved regions
-  int gradation = 10;               //!< smoothing iterations k >= 0 (more: gentler density changes)
-  double floor = 0.07;              //!< d_min in (0, 1]: flat regions keep this share of the peak density
-  double clamp_percentile = 0.95;   //!< c_max is this quantile of c over the curved vertices, in (0, 1]
-  double smoothing_step = 0.5;      //!< λ in (0, 1]
+  double contrast = 2.0;           //!< γ > 0: larger concentrates the samples more on curved regions
+  int gradation = 10;              //!< smoothing iterations k >= 0 (more: gentler density changes)
+  double floor = 0.07;             //!< d_min in (0, 1]: flat regions keep this share of the peak density
+  double clamp_percentile = 0.95;  //!< c_max is this quantile of c over the curved vertices, in (0, 1]
+  double smoothing_step = 0.5;     //!< λ in (0, 1]
   //! Curvature mode: the Gaussian and mean curvature weights α, β >= 0.
   double gaussian_weight = 0.5;
   double mean_weight = 0.5;

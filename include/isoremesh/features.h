@@ -29,7 +29,7 @@ struct FeatureSkeletonInfo {
   std::vector<FeatureLine> backbones;
   std::vector<Index> corners;  //!< ascending
   std::size_t open_backbones = 0;
-  FeatureEdgeList edges;       //!< every feature edge, (a, b) with a < b, sorted
+  FeatureEdgeList edges;  //!< every feature edge, (a, b) with a < b, sorted
 };
 
 //! The skeleton of a valid (manifold, oriented) mesh, in the mesh's own vertex indices.
@@ -40,7 +40,7 @@ FeatureSkeletonInfo extract_feature_skeleton(const TriangleMesh& mesh, const Fea
 //! `to_edges` of `to`: the largest distance of a point on the first set to the nearest point of
 //! the second (each edge sampled densely). +infinity if `to_edges` is empty and `from_edges`
 //! is not.
-double feature_edge_distance(const TriangleMesh& from, const FeatureEdgeList& from_edges, const TriangleMesh& to,
-                             const FeatureEdgeList& to_edges);
+double feature_edge_distance(const TriangleMesh& from, const FeatureEdgeList& from_edges,
+                             const TriangleMesh& to, const FeatureEdgeList& to_edges);
 
 }  // namespace isoremesh

@@ -30,9 +30,9 @@ namespace isoremesh {
 //! genus = (2 - chi - b) / 2; genus is defined (>= 0) only for edge- and vertex-manifold,
 //! orientable meshes without repeated-index faces, otherwise -1.
 struct Topology {
-  std::size_t vertices = 0;               //!< #V, unreferenced vertices included
-  std::size_t faces = 0;                  //!< #F, every face of the input
-  std::size_t edges = 0;                  //!< distinct undirected edges
+  std::size_t vertices = 0;  //!< #V, unreferenced vertices included
+  std::size_t faces = 0;     //!< #F, every face of the input
+  std::size_t edges = 0;     //!< distinct undirected edges
   std::size_t components = 0;
   std::size_t boundary_loops = 0;
   bool edge_manifold = true;              //!< no edge with more than two faces
@@ -53,7 +53,7 @@ struct Topology {
   std::size_t non_manifold_vertices = 0;  //!< vertices whose faces form more than one fan
   std::size_t inconsistent_edges = 0;     //!< two-face edges traversed twice in the same direction
   // Per component, in order of each component's first face.
-  std::vector<long> component_genus;                   //!< -1 where undefined
+  std::vector<long> component_genus;  //!< -1 where undefined
   std::vector<std::size_t> component_boundary_loops;
   std::vector<long> component_euler_characteristic;
   std::vector<std::size_t> component_faces;
@@ -72,13 +72,13 @@ bool same_topology(const Topology& a, const Topology& b);
 //! Triangle-quality statistics. Angles are measured with atan2(|a x b|, a . b); faces with an
 //! invalid index or a non-finite corner are skipped. Undefined values (no measured face) are NaN.
 struct AngleStats {
-  double min_angle_deg = 0.0;           //!< Table 1's "Min∠": min over triangles of the smallest angle
-  double max_angle_deg = 0.0;           //!< largest angle of any triangle
-  double avg_min_angle_deg = 0.0;       //!< Table 1's "Avg∠": unweighted mean of each triangle's min angle
-  double share_min_below_30 = 0.0;      //!< fraction (0..1) of triangles whose min angle is < 30°
-  double share_min_below_10 = 0.0;      //!< fraction (0..1) of triangles whose min angle is < 10°
+  double min_angle_deg = 0.0;       //!< Table 1's "Min∠": min over triangles of the smallest angle
+  double max_angle_deg = 0.0;       //!< largest angle of any triangle
+  double avg_min_angle_deg = 0.0;   //!< Table 1's "Avg∠": unweighted mean of each triangle's min angle
+  double share_min_below_30 = 0.0;  //!< fraction (0..1) of triangles whose min angle is < 30°
+  double share_min_below_10 = 0.0;  //!< fraction (0..1) of triangles whose min angle is < 10°
   std::map<int, std::size_t> valence_histogram;  //!< valence -> number of referenced vertices
-  double share_valence_6 = 0.0;         //!< fraction of referenced vertices with valence 6
+  double share_valence_6 = 0.0;                  //!< fraction of referenced vertices with valence 6
   std::size_t measured_faces = 0;
   std::size_t skipped_faces = 0;
 };
@@ -107,16 +107,16 @@ struct DistanceOptions {
 //! Metro and Table 1 divide instead by the diagonal of the union of both bounding boxes enlarged
 //! by 2% of its diagonal on every side: that is `metro_diagonal` / `metro_relative_hausdorff`.
 struct DistanceStats {
-  double hausdorff = 0.0;      //!< max(forward_max, backward_max)
-  double forward_max = 0.0;    //!< max over samples of `mesh` of the distance to `reference`
-  double backward_max = 0.0;   //!< max over samples of `reference` of the distance to `mesh`
-  double mean = 0.0;           //!< (forward_mean + backward_mean) / 2
-  double rms = 0.0;            //!< sqrt((forward_rms^2 + backward_rms^2) / 2)
-  double forward_mean = 0.0;   //!< area-weighted mean over the face samples of `mesh`
+  double hausdorff = 0.0;     //!< max(forward_max, backward_max)
+  double forward_max = 0.0;   //!< max over samples of `mesh` of the distance to `reference`
+  double backward_max = 0.0;  //!< max over samples of `reference` of the distance to `mesh`
+  double mean = 0.0;          //!< (forward_mean + backward_mean) / 2
+  double rms = 0.0;           //!< sqrt((forward_rms^2 + backward_rms^2) / 2)
+  double forward_mean = 0.0;  //!< area-weighted mean over the face samples of `mesh`
   double backward_mean = 0.0;
   double forward_rms = 0.0;
   double backward_rms = 0.0;
-  double diagonal = 0.0;       //!< reference bbox diagonal
+  double diagonal = 0.0;                  //!< reference bbox diagonal
   double relative_hausdorff = 0.0;        //!< hausdorff / diagonal
   double metro_diagonal = 0.0;            //!< diagonal of the 2%-enlarged union box (Metro)
   double metro_relative_hausdorff = 0.0;  //!< hausdorff / metro_diagonal (Table 1's "Error")
@@ -140,7 +140,7 @@ Vec3 closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, cons
 class TriangleBvh {
  public:
   struct Hit {
-    double distance = 0.0;   //!< +infinity if the BVH is empty
+    double distance = 0.0;  //!< +infinity if the BVH is empty
     Index face = kInvalidIndex;
     Vec3 point;
   };

@@ -79,8 +79,8 @@ struct RemeshOptions {
   //! The slicing grid spacing as a multiple of the target edge length h = sqrt(2A / (√3·N)) of
   //! N vertices in equilateral triangles over the input's area A.
   double slice_spacing = 1.5;
-  std::string input_name = "input"; //!< how error messages name the input (e.g. its file name)
-  ProgressCallback progress;        //!< optional
+  std::string input_name = "input";  //!< how error messages name the input (e.g. its file name)
+  ProgressCallback progress;         //!< optional
 };
 
 struct StageTiming {
@@ -89,11 +89,11 @@ struct StageTiming {
 };
 
 struct ResampleReport {
-  std::size_t surface_samples = 0;    //!< samples drawn on the surface
-  std::size_t feature_samples = 0;    //!< samples on the feature skeleton, corners included
-  std::size_t backbones = 0;          //!< backbones of the input's feature skeleton
+  std::size_t surface_samples = 0;  //!< samples drawn on the surface
+  std::size_t feature_samples = 0;  //!< samples on the feature skeleton, corners included
+  std::size_t backbones = 0;        //!< backbones of the input's feature skeleton
   std::size_t open_backbones = 0;
-  std::size_t corners = 0;            //!< corners of the skeleton (kept exactly)
+  std::size_t corners = 0;  //!< corners of the skeleton (kept exactly)
   std::size_t old_vertices_removed = 0;
   std::size_t old_vertices_kept = 0;  //!< originals that could not be deleted (they become ordinary vertices)
   std::size_t budget_removals = 0;    //!< random new vertices deleted to meet the budget exactly
@@ -102,11 +102,11 @@ struct ResampleReport {
 
 struct RelaxReport {
   int iterations = 0;
-  std::size_t flips = 0;          //!< Delaunay flips between iterations
-  std::size_t moves = 0;          //!< vertex moves over all iterations
-  std::size_t skipped = 0;        //!< moves refused (no valid cell, or it would fold a triangle)
-  std::size_t pinned = 0;         //!< vertices moved onto far input vertices and fixed (pin_far_ratio)
-  double mean_step = 0.0;         //!< mean move of the last iteration, relative to the mean edge length
+  std::size_t flips = 0;            //!< Delaunay flips between iterations
+  std::size_t moves = 0;            //!< vertex moves over all iterations
+  std::size_t skipped = 0;          //!< moves refused (no valid cell, or it would fold a triangle)
+  std::size_t pinned = 0;           //!< vertices moved onto far input vertices and fixed (pin_far_ratio)
+  double mean_step = 0.0;           //!< mean move of the last iteration, relative to the mean edge length
   std::size_t feature_movable = 0;  //!< feature vertices free to move along their line (not frozen)
   std::size_t feature_moves = 0;    //!< their moves over all iterations
   RelocationMethod relocation = RelocationMethod::trace;

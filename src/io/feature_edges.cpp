@@ -4,8 +4,8 @@
 #include <fmt/core.h>
 
 #include <charconv>
-#include <iterator>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 #include <string>
 
@@ -34,13 +34,15 @@ FeatureEdgeList read_feature_edges(const std::filesystem::path& path) {
       skip_space();
       const auto [next, ec] = std::from_chars(p, end, v);
       if (ec != std::errc()) {
-        throw ParseError(fmt::format("{}:{}: expected two vertex indices, got '{}'", path.string(), line_number, line));
+        throw ParseError(
+            fmt::format("{}:{}: expected two vertex indices, got '{}'", path.string(), line_number, line));
       }
       p = next;
     }
     skip_space();
     if (p != end && *p != '#')
-      throw ParseError(fmt::format("{}:{}: expected two vertex indices, got '{}'", path.string(), line_number, line));
+      throw ParseError(
+          fmt::format("{}:{}: expected two vertex indices, got '{}'", path.string(), line_number, line));
     edges.push_back(edge);
   }
   if (in.bad()) throw IOError(fmt::format("{}: read error", path.string()));

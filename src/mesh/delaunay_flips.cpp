@@ -31,7 +31,8 @@ bool flip_keeps_orientation(const Vec3& a, const Vec3& b, const Vec3& c, const V
 
 }  // namespace
 
-std::size_t restore_delaunay(HalfedgeMesh& mesh, const std::vector<Vec3>& positions, const FlipOptions& options) {
+std::size_t restore_delaunay(HalfedgeMesh& mesh, const std::vector<Vec3>& positions,
+                             const FlipOptions& options) {
   const Index num_edges = mesh.halfedges_size() / 2;
   std::vector<std::uint8_t> queued(num_edges, 1);
   std::deque<Index> queue;

@@ -20,9 +20,9 @@ enum VertexFlag : std::uint8_t {
 
 struct EvolvingMesh {
   HalfedgeMesh mesh;
-  std::vector<SurfacePoint> refs;     //!< per vertex: its point on R
-  std::vector<Vec3> positions;        //!< per vertex: ref evaluated on R (cache, see I0)
-  std::vector<std::uint8_t> flags;    //!< per vertex: VertexFlag bits
+  std::vector<SurfacePoint> refs;   //!< per vertex: its point on R
+  std::vector<Vec3> positions;      //!< per vertex: ref evaluated on R (cache, see I0)
+  std::vector<std::uint8_t> flags;  //!< per vertex: VertexFlag bits
 
   [[nodiscard]] bool has(Index v, VertexFlag f) const { return (flags[v] & f) != 0; }
   //! Appends a vertex at a surface point of R; returns its index.

@@ -59,9 +59,10 @@ HalfedgeMesh::HalfedgeMesh(Index num_vertices, const std::vector<Triangle>& face
                                      directed[k].to, e - k));
     }
     if (e - k == 2 && directed[k].from == directed[k + 1].from) {
-      throw InvalidInput(fmt::format("edge ({}, {}) is used in the same direction by faces {} and {} "
-                                     "(inconsistent orientation)",
-                                     directed[k].from, directed[k].to, directed[k].face, directed[k + 1].face));
+      throw InvalidInput(
+          fmt::format("edge ({}, {}) is used in the same direction by faces {} and {} "
+                      "(inconsistent orientation)",
+                      directed[k].from, directed[k].to, directed[k].face, directed[k + 1].face));
     }
     const Index h = new_edge(directed[k].from, directed[k].to);
     halfedge_face_[h] = directed[k].face;
@@ -206,7 +207,9 @@ bool HalfedgeMesh::is_flip_ok(Index h) const {
   const Index c = to_vertex(next(h));
   const Index d = to_vertex(next(o));
   if (c == d) return false;
-  const auto keeps_degree = [&](Index v) { return is_boundary_vertex(v) ? valence(v) >= 3 : valence(v) >= 4; };
+  const auto keeps_degree = [&](Index v) {
+    return is_boundary_vertex(v) ? valence(v) >= 3 : valence(v) >= 4;
+  };
   if (!keeps_degree(a) || !keeps_degree(b)) return false;
   return find_halfedge(c, d) == kInvalid;
 }
@@ -661,7 +664,8 @@ std::string HalfedgeMesh::check() const {
       continue;
     }
     const Index h0 = vertex_halfedge_[v];
-    if (is_deleted_halfedge(h0) || from_vertex(h0) != v) return fmt::format("vertex {}: bad outgoing half-edge", v);
+    if (is_deleted_halfedge(h0) || from_vertex(h0) != v)
+      return fmt::format("vertex {}: bad outgoing half-edge", v);
     Index count = 0;
     bool boundary_seen = false;
     Index h = h0;

@@ -134,7 +134,8 @@ void ReferenceMesh::permute(const std::vector<Index>& face_order, const std::vec
     for (int i = 0; i < 3; ++i) {
       faces[k][static_cast<std::size_t>(i)] = new_of_vertex[old_faces[o][static_cast<std::size_t>(i)]];
       const Index a = old_across[face_edge(o, i)];
-      across[face_edge(k, i)] = a == kInvalidIndex ? kInvalidIndex : face_edge(new_of_face[face_of(a)], edge_of(a));
+      across[face_edge(k, i)] =
+          a == kInvalidIndex ? kInvalidIndex : face_edge(new_of_face[face_of(a)], edge_of(a));
       feature[face_edge(k, i)] = old_feature[face_edge(o, i)];
     }
     face_normals[k] = old_normals[o];

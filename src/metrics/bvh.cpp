@@ -183,7 +183,8 @@ struct TriangleBvh::Impl {
     return index;
   }
 
-  void test_leaf(const Node& leaf, const Vec3& p, double& best_d2, std::uint32_t& best_slot, Vec3& best_point) const {
+  void test_leaf(const Node& leaf, const Vec3& p, double& best_d2, std::uint32_t& best_slot,
+                 Vec3& best_point) const {
     for (std::uint32_t i = leaf.first; i < leaf.first + leaf.count; ++i) {
       // The distance to the supporting plane bounds the distance to the triangle from below and
       // rejects most candidates of a leaf for points near the surface.
@@ -201,7 +202,8 @@ struct TriangleBvh::Impl {
 
   // Depth-first search of the subtree at `root`, nearer child first, pruned by the best squared
   // distance so far.
-  void search(std::uint32_t root, const Vec3& p, double& best_d2, std::uint32_t& best_slot, Vec3& best_point) const {
+  void search(std::uint32_t root, const Vec3& p, double& best_d2, std::uint32_t& best_slot,
+              Vec3& best_point) const {
     struct Entry {
       std::uint32_t node;
       double d2;
@@ -234,7 +236,8 @@ struct TriangleBvh::Impl {
   // Coherent queries: start in the leaf of a nearby triangle and walk up, searching the sibling
   // subtree at every level. Every subtree is still visited or pruned, so the answer is exact;
   // but the upper levels cost one box test each instead of a descent from the root.
-  void search_from(std::uint32_t slot, const Vec3& p, double& best_d2, std::uint32_t& best_slot, Vec3& best_point) const {
+  void search_from(std::uint32_t slot, const Vec3& p, double& best_d2, std::uint32_t& best_slot,
+                   Vec3& best_point) const {
     std::uint32_t node = leaf_of_slot[slot];
     test_leaf(nodes[node], p, best_d2, best_slot, best_point);
     while (node != 0) {
@@ -270,7 +273,8 @@ TriangleBvh::TriangleBvh(const TriangleMesh& mesh) : impl_(std::make_unique<Impl
   for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
     const Triangle& t = mesh.faces[f];
     if (metrics::classify_face(t, nv) == metrics::FaceKind::kInvalidIndex) continue;
-    if (!is_finite(mesh.positions[t[0]]) || !is_finite(mesh.positions[t[1]]) || !is_finite(mesh.positions[t[2]]))
+    if (!is_finite(mesh.positions[t[0]]) || !is_finite(mesh.positions[t[1]]) ||
+        !is_finite(mesh.positions[t[2]]))
       continue;
     usable.push_back(static_cast<Index>(f));
   }
@@ -305,7 +309,9 @@ TriangleBvh::~TriangleBvh() = default;
 TriangleBvh::TriangleBvh(TriangleBvh&&) noexcept = default;
 TriangleBvh& TriangleBvh::operator=(TriangleBvh&&) noexcept = default;
 
-TriangleBvh::Hit TriangleBvh::closest(const Vec3& p) const { return impl_->query(p, kInf, ~std::uint32_t{0}); }
+TriangleBvh::Hit TriangleBvh::closest(const Vec3& p) const {
+  return impl_->query(p, kInf, ~std::uint32_t{0});
+}
 
 TriangleBvh::Hit TriangleBvh::closest(const Vec3& p, Index hint) const {
   if (hint >= impl_->slot_of_face.size()) return closest(p);

@@ -22,7 +22,7 @@ struct EdgeIncidence {
   std::uint64_t key;  //!< (min vertex << 32) | max vertex
   Index face;
   std::uint8_t corner;
-  bool forward;       //!< the face runs from the smaller to the larger vertex
+  bool forward;  //!< the face runs from the smaller to the larger vertex
 
   [[nodiscard]] Index low() const { return static_cast<Index>(key >> 32U); }
   [[nodiscard]] Index high() const { return static_cast<Index>(key & 0xffffffffULL); }

@@ -29,13 +29,13 @@ constexpr std::size_t kSamplesPerChunk = 4096;
 
 // A face or edge is usable if its indices are in range and its corners are finite.
 struct SamplingPlan {
-  std::vector<Index> vertices;                   // referenced by a usable face, finite
-  std::vector<std::pair<Index, Index>> edges;    // distinct edges of usable faces
-  std::vector<std::uint32_t> edge_samples;       // interior samples per edge
-  std::vector<Index> faces;                      // usable faces
-  std::vector<std::uint32_t> face_samples;       // samples per face: k^2, or 0/1 if small
-  std::vector<std::uint32_t> face_division;      // k for the similar-triangles subdivision, 0 = random point
-  std::vector<double> face_weight;               // area represented by each of the face's samples
+  std::vector<Index> vertices;                 // referenced by a usable face, finite
+  std::vector<std::pair<Index, Index>> edges;  // distinct edges of usable faces
+  std::vector<std::uint32_t> edge_samples;     // interior samples per edge
+  std::vector<Index> faces;                    // usable faces
+  std::vector<std::uint32_t> face_samples;     // samples per face: k^2, or 0/1 if small
+  std::vector<std::uint32_t> face_division;    // k for the similar-triangles subdivision, 0 = random point
+  std::vector<double> face_weight;             // area represented by each of the face's samples
   std::size_t total = 0;
 };
 
@@ -46,12 +46,13 @@ std::uint64_t element_seed(std::uint64_t seed, std::uint64_t kind, std::uint64_t
 bool usable_face(const TriangleMesh& mesh, const Triangle& t) {
   const std::size_t nv = mesh.positions.size();
   if (metrics::classify_face(t, nv) == metrics::FaceKind::kInvalidIndex) return false;
-  return is_finite(mesh.positions[t[0]]) && is_finite(mesh.positions[t[1]]) && is_finite(mesh.positions[t[2]]);
+  return is_finite(mesh.positions[t[0]]) && is_finite(mesh.positions[t[1]]) &&
+         is_finite(mesh.positions[t[2]]);
 }
 
 std::size_t count_usable_faces(const TriangleMesh& mesh) {
-  return static_cast<std::size_t>(
-      std::count_if(mesh.faces.begin(), mesh.faces.end(), [&](const Triangle& t) { return usable_face(mesh, t); }));
+  return static_cast<std::size_t>(std::count_if(mesh.faces.begin(), mesh.faces.end(),
+                                                [&](const Triangle& t) { return usable_face(mesh, t); }));
 }
 
 double face_area(const TriangleMesh& mesh, const Triangle& t) {
@@ -114,7 +115,8 @@ SamplingPlan plan_samples(const TriangleMesh& mesh, double face_budget, std::uin
   const double per_length = total_length > 0.0 ? kEdgeToFaceRatio * face_budget / total_length : 0.0;
   plan.edge_samples.resize(plan.edges.size());
   for (std::size_t i = 0; i < plan.edges.size(); ++i) {
-    const double expected = per_length * distance(mesh.positions[plan.edges[i].first], mesh.positions[plan.edges[i].second]);
+    const double expected =
+        per_length * distance(mesh.positions[plan.edges[i].first], mesh.positions[plan.edges[i].second]);
     double whole = std::floor(expected);
     Rng rng(element_seed(seed, 2, i));
     if (rng.uniform() < expected - whole) whole += 1.0;
@@ -167,70 +169,73 @@ struct OneSided {
   double rms = 0.0;
 };
 
-OneSided one_sided(const TriangleMesh& mesh, const SamplingPlan& plan, const TriangleBvh& target, std::uint64_t seed) {
+OneSided one_sided(const TriangleMesh& mesh, const SamplingPlan& plan, const TriangleBvh& target,
+                   std::uint64_t seed) {
   const std::vector<Chunk> chunks = make_chunks(plan);
   std::vector<Partial> partials(chunks.size());
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, chunks.size()), [&](const tbb::blocked_range<std::size_t>& r) {
-    for (std::size_t c = r.begin(); c != r.end(); ++c) {
-      const Chunk& chunk = chunks[c];
-      Partial part;
-      Index hint = kInvalidIndex;  // coherent samples: the last hit bounds the next query
-      auto measure = [&](const Vec3& p) {
-        const TriangleBvh::Hit hit = target.closest(p, hint);
-        hint = hit.face;
-        part.max = std::max(part.max, hit.distance);
-        return hit.distance;
-      };
-      if (chunk.kind == 0) {
-        for (std::size_t i = chunk.begin; i < chunk.end; ++i) measure(mesh.positions[plan.vertices[i]]);
-      } else if (chunk.kind == 1) {
-        for (std::size_t i = chunk.begin; i < chunk.end; ++i) {
-          const Vec3& a = mesh.positions[plan.edges[i].first];
-          const Vec3& b = mesh.positions[plan.edges[i].second];
-          const std::uint32_t n = plan.edge_samples[i];
-          for (std::uint32_t s = 1; s <= n; ++s) measure(a + (static_cast<double>(s) / (n + 1)) * (b - a));
-        }
-      } else {
-        for (std::size_t i = chunk.begin; i < chunk.end; ++i) {
-          if (plan.face_samples[i] == 0) continue;
-          const Index f = plan.faces[i];
-          const Triangle& t = mesh.faces[f];
-          const Vec3& a = mesh.positions[t[0]];
-          const Vec3 ab = mesh.positions[t[1]] - a;
-          const Vec3 ac = mesh.positions[t[2]] - a;
-          const double w = plan.face_weight[i];
-          auto measure_face = [&](double u, double v) {
-            const double d = measure(a + u * ab + v * ac);
-            part.weighted_sum += w * d;
-            part.weighted_sum_sq += w * d * d;
-            part.weight += w;
+  tbb::parallel_for(
+      tbb::blocked_range<std::size_t>(0, chunks.size()), [&](const tbb::blocked_range<std::size_t>& r) {
+        for (std::size_t c = r.begin(); c != r.end(); ++c) {
+          const Chunk& chunk = chunks[c];
+          Partial part;
+          Index hint = kInvalidIndex;  // coherent samples: the last hit bounds the next query
+          auto measure = [&](const Vec3& p) {
+            const TriangleBvh::Hit hit = target.closest(p, hint);
+            hint = hit.face;
+            part.max = std::max(part.max, hit.distance);
+            return hit.distance;
           };
-          const std::uint32_t k = plan.face_division[i];
-          if (k == 0) {  // one uniformly random point; the first draw decided that there is one
-            Rng rng(element_seed(seed, 1, f));
-            (void)rng.uniform();
-            double u = rng.uniform();
-            double v = rng.uniform();
-            if (u + v > 1.0) {
-              u = 1.0 - u;
-              v = 1.0 - v;
+          if (chunk.kind == 0) {
+            for (std::size_t i = chunk.begin; i < chunk.end; ++i) measure(mesh.positions[plan.vertices[i]]);
+          } else if (chunk.kind == 1) {
+            for (std::size_t i = chunk.begin; i < chunk.end; ++i) {
+              const Vec3& a = mesh.positions[plan.edges[i].first];
+              const Vec3& b = mesh.positions[plan.edges[i].second];
+              const std::uint32_t n = plan.edge_samples[i];
+              for (std::uint32_t s = 1; s <= n; ++s)
+                measure(a + (static_cast<double>(s) / (n + 1)) * (b - a));
             }
-            measure_face(u, v);
-            continue;
+          } else {
+            for (std::size_t i = chunk.begin; i < chunk.end; ++i) {
+              if (plan.face_samples[i] == 0) continue;
+              const Index f = plan.faces[i];
+              const Triangle& t = mesh.faces[f];
+              const Vec3& a = mesh.positions[t[0]];
+              const Vec3 ab = mesh.positions[t[1]] - a;
+              const Vec3 ac = mesh.positions[t[2]] - a;
+              const double w = plan.face_weight[i];
+              auto measure_face = [&](double u, double v) {
+                const double d = measure(a + u * ab + v * ac);
+                part.weighted_sum += w * d;
+                part.weighted_sum_sq += w * d * d;
+                part.weight += w;
+              };
+              const std::uint32_t k = plan.face_division[i];
+              if (k == 0) {  // one uniformly random point; the first draw decided that there is one
+                Rng rng(element_seed(seed, 1, f));
+                (void)rng.uniform();
+                double u = rng.uniform();
+                double v = rng.uniform();
+                if (u + v > 1.0) {
+                  u = 1.0 - u;
+                  v = 1.0 - v;
+                }
+                measure_face(u, v);
+                continue;
+              }
+              // Barycentres of the k^2 similar sub-triangles: upright (i + j <= k - 1) and inverted
+              // (i + j <= k - 2) cells of the k-lattice.
+              const double inv = 1.0 / (3.0 * k);
+              for (std::uint32_t ii = 0; ii < k; ++ii)
+                for (std::uint32_t jj = 0; ii + jj < k; ++jj) {
+                  measure_face((3.0 * ii + 1.0) * inv, (3.0 * jj + 1.0) * inv);
+                  if (ii + jj + 2 <= k) measure_face((3.0 * ii + 2.0) * inv, (3.0 * jj + 2.0) * inv);
+                }
+            }
           }
-          // Barycentres of the k^2 similar sub-triangles: upright (i + j <= k - 1) and inverted
-          // (i + j <= k - 2) cells of the k-lattice.
-          const double inv = 1.0 / (3.0 * k);
-          for (std::uint32_t ii = 0; ii < k; ++ii)
-            for (std::uint32_t jj = 0; ii + jj < k; ++jj) {
-              measure_face((3.0 * ii + 1.0) * inv, (3.0 * jj + 1.0) * inv);
-              if (ii + jj + 2 <= k) measure_face((3.0 * ii + 2.0) * inv, (3.0 * jj + 2.0) * inv);
-            }
+          partials[c] = part;
         }
-      }
-      partials[c] = part;
-    }
-  });
+      });
   Partial total;
   for (const Partial& p : partials) {
     total.max = std::max(total.max, p.max);
@@ -268,7 +273,8 @@ Bounds bounds_of(const TriangleMesh& mesh, const SamplingPlan& plan) {
 
 }  // namespace
 
-DistanceStats surface_distance(const TriangleMesh& mesh, const TriangleMesh& reference, const DistanceOptions& options) {
+DistanceStats surface_distance(const TriangleMesh& mesh, const TriangleMesh& reference,
+                               const DistanceOptions& options) {
   DistanceStats stats;
   const int threads = options.threads > 0 ? options.threads : tbb::task_arena::automatic;
   tbb::task_arena arena(threads);
@@ -297,11 +303,13 @@ DistanceStats surface_distance(const TriangleMesh& mesh, const TriangleMesh& ref
     // Metro enlarges the union box by 2% of its diagonal on every side.
     const double union_diagonal = norm(union_box.extent());
     const double margin = 0.02 * union_diagonal;
-    stats.metro_diagonal = union_box.empty ? 0.0 : norm(union_box.extent() + Vec3{2 * margin, 2 * margin, 2 * margin});
+    stats.metro_diagonal =
+        union_box.empty ? 0.0 : norm(union_box.extent() + Vec3{2 * margin, 2 * margin, 2 * margin});
 
     if (mesh_bvh->empty() != reference_bvh->empty()) {
       stats.hausdorff = stats.forward_max = stats.backward_max = kInf;
-      stats.mean = stats.rms = stats.forward_mean = stats.backward_mean = stats.forward_rms = stats.backward_rms = kInf;
+      stats.mean = stats.rms = stats.forward_mean = stats.backward_mean = stats.forward_rms =
+          stats.backward_rms = kInf;
     } else if (!mesh_bvh->empty()) {
       OneSided forward;
       OneSided backward;

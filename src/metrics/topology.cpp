@@ -126,8 +126,8 @@ Topology compute_topology(const TriangleMesh& mesh) {
 
   // --- edges: manifoldness, orientation, fans, boundary ----------------------------------------
   const std::vector<metrics::EdgeIncidence> table = metrics::sorted_edge_incidences(mesh);
-  metrics::UnionFind corner_sets(3 * nf);        // corners of one vertex in one fan
-  metrics::ParityUnionFind flips(nf);            // bit = "this face would have to be flipped"
+  metrics::UnionFind corner_sets(3 * nf);  // corners of one vertex in one fan
+  metrics::ParityUnionFind flips(nf);      // bit = "this face would have to be flipped"
   metrics::UnionFind boundary_sets(nv);
   std::vector<char> on_boundary(nv, 0);
   for (std::size_t f = 0; f < nf; ++f) {
@@ -208,8 +208,8 @@ Topology compute_topology(const TriangleMesh& mesh) {
   }
 
   // --- Euler characteristic and genus ------------------------------------------------------------
-  topo.euler_characteristic =
-      static_cast<long>(topo.referenced_vertices) - static_cast<long>(topo.edges) + static_cast<long>(valid_faces);
+  topo.euler_characteristic = static_cast<long>(topo.referenced_vertices) - static_cast<long>(topo.edges) +
+                              static_cast<long>(valid_faces);
   topo.component_euler_characteristic.assign(nc, 0);
   topo.component_genus.assign(nc, -1);
   bool genus_defined = true;
@@ -236,7 +236,8 @@ bool same_topology(const Topology& a, const Topology& b) {
   auto signature = [](const Topology& t) {
     std::vector<std::pair<long, std::size_t>> s;
     for (std::size_t c = 0; c < t.component_genus.size(); ++c)
-      s.emplace_back(t.component_genus[c], c < t.component_boundary_loops.size() ? t.component_boundary_loops[c] : 0);
+      s.emplace_back(t.component_genus[c],
+                     c < t.component_boundary_loops.size() ? t.component_boundary_loops[c] : 0);
     std::sort(s.begin(), s.end());
     return s;
   };

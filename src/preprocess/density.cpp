@@ -178,8 +178,9 @@ void check_user_density(const std::vector<double>& values, std::size_t n, std::s
                                    values.size(), n));
   for (std::size_t v = 0; v < n; ++v) {
     if (!std::isfinite(values[v]) || !(values[v] > 0.0))
-      throw InvalidInput(fmt::format("{}: {} gives vertex {} the density {}; densities must be finite and positive",
-                                     name, values_name, v, values[v]));
+      throw InvalidInput(
+          fmt::format("{}: {} gives vertex {} the density {}; densities must be finite and positive", name,
+                      values_name, v, values[v]));
   }
 }
 
@@ -187,19 +188,23 @@ void check_density_options(const DensityOptions& o) {
   if (o.mode != DensityMode::curvature) return;
   if (!(o.contrast > 0.0) || !std::isfinite(o.contrast))
     throw InvalidOptions(fmt::format("the density contrast must be positive and finite, not {}", o.contrast));
-  if (o.gradation < 0) throw InvalidOptions(fmt::format("the density gradation must not be negative, not {}", o.gradation));
+  if (o.gradation < 0)
+    throw InvalidOptions(fmt::format("the density gradation must not be negative, not {}", o.gradation));
   if (!(o.floor > 0.0 && o.floor <= 1.0))
     throw InvalidOptions(fmt::format("the density floor must lie in (0, 1], not {}", o.floor));
   if (!(o.clamp_percentile > 0.0 && o.clamp_percentile <= 1.0))
-    throw InvalidOptions(fmt::format("the density clamp percentile must lie in (0, 1], not {}", o.clamp_percentile));
+    throw InvalidOptions(
+        fmt::format("the density clamp percentile must lie in (0, 1], not {}", o.clamp_percentile));
   if (!(o.smoothing_step > 0.0 && o.smoothing_step <= 1.0))
-    throw InvalidOptions(fmt::format("the density smoothing step must lie in (0, 1], not {}", o.smoothing_step));
+    throw InvalidOptions(
+        fmt::format("the density smoothing step must lie in (0, 1], not {}", o.smoothing_step));
   if (!(o.gaussian_weight >= 0.0) || !(o.mean_weight >= 0.0) || !std::isfinite(o.gaussian_weight) ||
       !std::isfinite(o.mean_weight) || o.gaussian_weight + o.mean_weight == 0.0)
     throw InvalidOptions("the curvature weights must be finite, non-negative and not both zero");
 }
 
-std::vector<double> density_field(const ReferenceMesh& R, const DensityOptions& options, std::string_view name) {
+std::vector<double> density_field(const ReferenceMesh& R, const DensityOptions& options,
+                                  std::string_view name) {
   check_density_options(options);
   const Index nv = R.num_vertices();
   switch (options.mode) {
@@ -278,9 +283,11 @@ DensityStats density_stats(const std::vector<double>& density, DensityMode mode)
   return s;
 }
 
-std::vector<double> compute_density(const TriangleMesh& mesh, const DensityOptions& options, std::string_view name) {
+std::vector<double> compute_density(const TriangleMesh& mesh, const DensityOptions& options,
+                                    std::string_view name) {
   check_density_options(options);
-  if (options.mode == DensityMode::user) check_user_density(options.values, mesh.num_vertices(), options.values_name, name);
+  if (options.mode == DensityMode::user)
+    check_user_density(options.values, mesh.num_vertices(), options.values_name, name);
   // Validation drops unreferenced vertices; a property of the input vertex ids says which survive.
   TriangleMesh copy;
   copy.positions = mesh.positions;
@@ -294,7 +301,8 @@ std::vector<double> compute_density(const TriangleMesh& mesh, const DensityOptio
   DensityOptions local = options;
   if (options.mode == DensityMode::user) {
     local.values.resize(kept.size());
-    for (std::size_t v = 0; v < kept.size(); ++v) local.values[v] = options.values[static_cast<std::size_t>(kept[v])];
+    for (std::size_t v = 0; v < kept.size(); ++v)
+      local.values[v] = options.values[static_cast<std::size_t>(kept[v])];
   }
   const ReferenceMesh R = ReferenceMesh::build(copy);
   const std::vector<double> d = density_field(R, local, name);

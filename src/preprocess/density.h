@@ -59,6 +59,7 @@ void check_density_options(const DensityOptions& options);
 //! flat (round-off), and a boundary vertex takes the mean c of its interior neighbours (its angle
 //! defect is the boundary's turn, not surface curvature). User: `options.values[R.input_vertex[v]]`,
 //! checked with check_user_density.
-std::vector<double> density_field(const ReferenceMesh& R, const DensityOptions& options, std::string_view name);
+std::vector<double> density_field(const ReferenceMesh& R, const DensityOptions& options,
+                                  std::string_view name);
 
 }  // namespace isoremesh

@@ -37,8 +37,11 @@ std::vector<double> read_density_file(const std::filesystem::path& path) {
       throw ParseError(fmt::format("{}:{}: expected one density value (vertex {}), got '{}'", path.string(),
                                    line_number, values.size(), line));
     if (!std::isfinite(value) || !(value > 0.0))
-      throw ParseError(fmt::format("{}:{}: the density of vertex {} is {}; densities must be finite and positive",
-                                   path.string(), line_number, values.size(), line.substr(static_cast<std::size_t>(start - line.data()), static_cast<std::size_t>(next - start))));
+      throw ParseError(
+          fmt::format("{}:{}: the density of vertex {} is {}; densities must be finite and positive",
+                      path.string(), line_number, values.size(),
+                      line.substr(static_cast<std::size_t>(start - line.data()),
+                                  static_cast<std::size_t>(next - start))));
     values.push_back(value);
   }
   if (in.bad()) throw IOError(fmt::format("{}: read error", path.string()));

@@ -107,12 +107,14 @@ void tag_feature_edges(ReferenceMesh& r, const FeatureOptions& options, std::str
   };
   for (Index f = 0; f < r.num_faces(); ++f)
     for (int i = 0; i < 3; ++i)
-      keys.push_back({key_of(r.faces[f][static_cast<std::size_t>(i)], r.faces[f][static_cast<std::size_t>((i + 1) % 3)]),
-                      face_edge(f, i)});
+      keys.push_back(
+          {key_of(r.faces[f][static_cast<std::size_t>(i)], r.faces[f][static_cast<std::size_t>((i + 1) % 3)]),
+           face_edge(f, i)});
   std::sort(keys.begin(), keys.end(), [](const Key& a, const Key& b) { return a.key < b.key; });
   for (const auto& [a, b] : options.user_edges) {
     const std::uint64_t k = key_of(a, b);
-    auto it = std::lower_bound(keys.begin(), keys.end(), k, [](const Key& x, std::uint64_t y) { return x.key < y; });
+    auto it = std::lower_bound(keys.begin(), keys.end(), k,
+                               [](const Key& x, std::uint64_t y) { return x.key < y; });
     if (a == b || a >= r.num_vertices() || b >= r.num_vertices() || it == keys.end() || it->key != k)
       throw InvalidInput(fmt::format("{}: the feature edge ({}, {}) is not an edge of the mesh", name, a, b));
     r.feature[it->fe] = 1;

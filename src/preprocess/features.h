@@ -30,13 +30,15 @@ struct FeatureOptions {
 
 //! Sets R.feature for crease and user edges (boundary edges are features already).
 //! \throw InvalidInput naming the pair if a user edge is not an edge of R.
-void tag_feature_edges(ReferenceMesh& reference, const FeatureOptions& options, std::string_view name = "input");
+void tag_feature_edges(ReferenceMesh& reference, const FeatureOptions& options,
+                       std::string_view name = "input");
 
 //! Chains R's feature edges into backbones and finds the corners; linear in the feature edges.
 FeatureSkeleton build_skeleton(const ReferenceMesh& reference, double corner_angle_deg = -1.0);
 
 //! Untags the crease edges of backbones shorter than min_length (absolute) that contain no
 //! boundary edge; returns how many backbones were dropped. Rebuild the skeleton afterwards.
-std::size_t drop_short_backbones(ReferenceMesh& reference, const FeatureSkeleton& skeleton, double min_length);
+std::size_t drop_short_backbones(ReferenceMesh& reference, const FeatureSkeleton& skeleton,
+                                 double min_length);
 
 }  // namespace isoremesh

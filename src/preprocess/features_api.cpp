@@ -58,9 +58,12 @@ class SegmentGrid {
       total += distance(mesh.positions[e[0]], mesh.positions[e[1]]);
     }
     lo_ = lo;
-    cell_ = std::max(total / static_cast<double>(std::max<std::size_t>(edges.size(), 1)), 1e-12 * norm(hi - lo) + 1e-300);
-    for (int c = 0; c < 3; ++c) dims_[c] = std::clamp(static_cast<long>((hi[c] - lo[c]) / cell_) + 1, 1L, 256L);
-    for (int c = 0; c < 3; ++c) cell_size_[c] = std::max((hi[c] - lo[c]) / static_cast<double>(dims_[c]), cell_ * 1e-9);
+    cell_ = std::max(total / static_cast<double>(std::max<std::size_t>(edges.size(), 1)),
+                     1e-12 * norm(hi - lo) + 1e-300);
+    for (int c = 0; c < 3; ++c)
+      dims_[c] = std::clamp(static_cast<long>((hi[c] - lo[c]) / cell_) + 1, 1L, 256L);
+    for (int c = 0; c < 3; ++c)
+      cell_size_[c] = std::max((hi[c] - lo[c]) / static_cast<double>(dims_[c]), cell_ * 1e-9);
     cells_.resize(static_cast<std::size_t>(dims_[0] * dims_[1] * dims_[2]));
     for (std::size_t k = 0; k < edges.size(); ++k) {
       const Vec3& a = mesh.positions[edges[k][0]];
@@ -90,7 +93,8 @@ class SegmentGrid {
             if (std::max({std::abs(x - c[0]), std::abs(y - c[1]), std::abs(z - c[2])}) != ring) continue;
             if (x < 0 || y < 0 || z < 0 || x >= dims_[0] || y >= dims_[1] || z >= dims_[2]) continue;
             for (Index k : cells_[index(x, y, z)])
-              best = std::min(best, point_segment_distance(p, mesh_.positions[edges_[k][0]], mesh_.positions[edges_[k][1]]));
+              best = std::min(best, point_segment_distance(p, mesh_.positions[edges_[k][0]],
+                                                           mesh_.positions[edges_[k][1]]));
           }
       // Every point farther than ring cells away is at least ring * min_size away.
       if (best <= static_cast<double>(ring) * min_size) break;
@@ -102,7 +106,9 @@ class SegmentGrid {
   long cell_of(double x, int c) const {
     return std::clamp(static_cast<long>((x - lo_[c]) / cell_size_[c]), 0L, dims_[c] - 1);
   }
-  std::size_t index(long x, long y, long z) const { return static_cast<std::size_t>((x * dims_[1] + y) * dims_[2] + z); }
+  std::size_t index(long x, long y, long z) const {
+    return static_cast<std::size_t>((x * dims_[1] + y) * dims_[2] + z);
+  }
 
   const TriangleMesh& mesh_;
   const FeatureEdgeList& edges_;
@@ -115,8 +121,8 @@ class SegmentGrid {
 
 }  // namespace
 
-double feature_edge_distance(const TriangleMesh& from, const FeatureEdgeList& from_edges, const TriangleMesh& to,
-                             const FeatureEdgeList& to_edges) {
+double feature_edge_distance(const TriangleMesh& from, const FeatureEdgeList& from_edges,
+                             const TriangleMesh& to, const FeatureEdgeList& to_edges) {
   if (from_edges.empty()) return 0.0;
   if (to_edges.empty()) return std::numeric_limits<double>::infinity();
   const SegmentGrid grid(to, to_edges);

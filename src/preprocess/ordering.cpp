@@ -88,7 +88,8 @@ ReferenceMesh preprocess(const TriangleMesh& input, const PreprocessOptions& opt
   if (options.reorder) reorder_for_locality(reference, options.tipsify_cache);
   reference.skeleton = build_skeleton(reference, options.features.corner_angle_deg);
   if (options.features.min_backbone_length > 0.0 &&
-      drop_short_backbones(reference, reference.skeleton, options.features.min_backbone_length * reference.bbox_diagonal) > 0)
+      drop_short_backbones(reference, reference.skeleton,
+                           options.features.min_backbone_length * reference.bbox_diagonal) > 0)
     reference.skeleton = build_skeleton(reference, options.features.corner_angle_deg);
   return reference;
 }

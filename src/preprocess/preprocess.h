@@ -11,10 +11,10 @@
 namespace isoremesh {
 
 struct PreprocessOptions {
-  bool reorder = true;           //!< Tipsify face order + first-appearance vertex order
-  unsigned tipsify_cache = 24;   //!< FIFO cache size of Tipsify (ALGORITHM.md §4; [A] uses 24)
-  FeatureOptions features;       //!< crease detection and user edges (vertex ids of the input)
-  DensityOptions density;        //!< the density field (§3.1); user values per vertex of the input
+  bool reorder = true;          //!< Tipsify face order + first-appearance vertex order
+  unsigned tipsify_cache = 24;  //!< FIFO cache size of Tipsify (ALGORITHM.md §4; [A] uses 24)
+  FeatureOptions features;      //!< crease detection and user edges (vertex ids of the input)
+  DensityOptions density;       //!< the density field (§3.1); user values per vertex of the input
   //! Mesh slicing (ALGORITHM.md §11), off unless slice.spacing > 0: after feature extraction and
   //! the density on the input, before normals and reordering; the sliced mesh becomes R.
   SliceOptions slice;

@@ -37,8 +37,8 @@ bool flip_keeps_orientation(const Vec3& a, const Vec3& b, const Vec3& c, const V
 
 }  // namespace
 
-std::size_t restore_delaunay_parallel(HalfedgeMesh& mesh, const std::vector<Vec3>& positions, WorkerPool& pool,
-                                      FlipScratch& scratch, std::vector<Index>* flipped) {
+std::size_t restore_delaunay_parallel(HalfedgeMesh& mesh, const std::vector<Vec3>& positions,
+                                      WorkerPool& pool, FlipScratch& scratch, std::vector<Index>* flipped) {
   const Index num_faces = mesh.faces_size();
   const Index num_halfedges = mesh.halfedges_size();
   const Index num_edges = num_halfedges / 2;

@@ -27,7 +27,8 @@ struct FlipScratch {
 //! made; a flip must not create a duplicate edge or fold the quad. Returns the number of flips;
 //! if `flipped` is given, the flipped half-edges (each now joining the former opposite
 //! vertices) are appended in order. The result depends only on the mesh and positions.
-std::size_t restore_delaunay_parallel(HalfedgeMesh& mesh, const std::vector<Vec3>& positions, WorkerPool& pool,
-                                      FlipScratch& scratch, std::vector<Index>* flipped = nullptr);
+std::size_t restore_delaunay_parallel(HalfedgeMesh& mesh, const std::vector<Vec3>& positions,
+                                      WorkerPool& pool, FlipScratch& scratch,
+                                      std::vector<Index>* flipped = nullptr);
 
 }  // namespace isoremesh::relaxation

@@ -596,12 +596,18 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
     tether.assign(nv, Vec3{});
     tether_r2.assign(nv, -1.0);
   }
-  const Kernel kernel{mesh.mesh, reference, *relocator, constant_density ? nullptr : &rho, options.over_relaxation,
+  const Kernel kernel{mesh.mesh,
+                      reference,
+                      *relocator,
+                      constant_density ? nullptr : &rho,
+                      options.over_relaxation,
                       options.ring_centroid_fallback,
-                      options.sliver_guard_deg > 0.0 ? std::pow(std::sin(options.sliver_guard_deg * std::numbers::pi / 180.0), 2)
-                                                     : 0.0,
+                      options.sliver_guard_deg > 0.0
+                          ? std::pow(std::sin(options.sliver_guard_deg * std::numbers::pi / 180.0), 2)
+                          : 0.0,
                       vertex_face_normals.data(),
-                      tether.empty() ? nullptr : tether.data(), tether.empty() ? nullptr : tether_r2.data()};
+                      tether.empty() ? nullptr : tether.data(),
+                      tether.empty() ? nullptr : tether_r2.data()};
   const bool colored = options.ordering == RelaxOrdering::colored;
 
   relaxation::FlipScratch flip_scratch;

@@ -77,15 +77,15 @@ struct RelaxStats {
   double seconds_lloyd = 0;
   double seconds_flips = 0;
   std::size_t flips = 0;
-  std::size_t moves = 0;               //!< vertex updates that changed the surface point
-  std::size_t skipped = 0;             //!< free vertices left in place: invalid cell, failed or blocked relocation, fold
+  std::size_t moves = 0;    //!< vertex updates that changed the surface point
+  std::size_t skipped = 0;  //!< free vertices left in place: invalid cell, failed or blocked relocation, fold
   std::size_t blocked_by_barrier = 0;  //!< moves cut short (or prevented) by a feature/boundary of R
-  std::size_t rejected_folds = 0;      //!< moves undone because they would invert a triangle (part of skipped)
-  double mean_step_over_edge = 0;      //!< mean |v*| / mean spoke length over the moved vertices
-  std::size_t polished = 0;            //!< repair moves after the last iteration (polish_below_deg)
-  std::size_t feature_movable = 0;     //!< feature vertices that may move along their backbone
-  std::size_t feature_moves = 0;       //!< their moves, summed over the iterations
-  std::size_t pinned = 0;              //!< vertices moved onto far input vertices and fixed (pin_far_ratio)
+  std::size_t rejected_folds = 0;   //!< moves undone because they would invert a triangle (part of skipped)
+  double mean_step_over_edge = 0;   //!< mean |v*| / mean spoke length over the moved vertices
+  std::size_t polished = 0;         //!< repair moves after the last iteration (polish_below_deg)
+  std::size_t feature_movable = 0;  //!< feature vertices that may move along their backbone
+  std::size_t feature_moves = 0;    //!< their moves, summed over the iterations
+  std::size_t pinned = 0;           //!< vertices moved onto far input vertices and fixed (pin_far_ratio)
   relaxation::RelocatorStats relocation;  //!< patch cache counters at the end (zero for tracing)
 };
 

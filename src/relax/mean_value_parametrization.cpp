@@ -18,7 +18,8 @@ double tan_half_angle(const Vec3& a, const Vec3& b) {
   return norm(cross(a, b)) / denominator;
 }
 
-ParametrizationStatus mean_value_parametrization(std::span<const Vec3> positions, std::span<const Triangle> triangles,
+ParametrizationStatus mean_value_parametrization(std::span<const Vec3> positions,
+                                                 std::span<const Triangle> triangles,
                                                  std::span<const Index> boundary, std::vector<Vec2>& uv) {
   const std::size_t n = positions.size();
   uv.assign(n, Vec2{});
@@ -88,7 +89,8 @@ ParametrizationStatus mean_value_parametrization(std::span<const Vec3> positions
     }
     Eigen::SparseMatrix<double> a(static_cast<Eigen::Index>(rows), static_cast<Eigen::Index>(rows));
     a.setFromTriplets(entries.begin(), entries.end());  // duplicates (both faces of an edge) are summed
-    Eigen::SparseLU<Eigen::SparseMatrix<double>, Eigen::COLAMDOrdering<int>> lu;  // COLAMD beat AMD and natural here
+    Eigen::SparseLU<Eigen::SparseMatrix<double>, Eigen::COLAMDOrdering<int>>
+        lu;  // COLAMD beat AMD and natural here
     lu.analyzePattern(a);
     lu.factorize(a);
     if (lu.info() != Eigen::Success) return ParametrizationStatus::singular;

@@ -27,7 +27,8 @@ enum class ParametrizationStatus {
 //! for both coordinates. `uv` receives one point per vertex (also when the status is `folded`).
 //! \pre the triangles form a connected, consistently oriented disk whose only boundary loop is
 //! `boundary`, and every vertex is used by some triangle.
-ParametrizationStatus mean_value_parametrization(std::span<const Vec3> positions, std::span<const Triangle> triangles,
+ParametrizationStatus mean_value_parametrization(std::span<const Vec3> positions,
+                                                 std::span<const Triangle> triangles,
                                                  std::span<const Index> boundary, std::vector<Vec2>& uv);
 
 //! tan(α/2) for the angle α between a and b, as |a×b| / (|a||b| + a·b): accurate for small

@@ -3,11 +3,11 @@
 // written under the shared lock as relaxed atomics, which is what makes [A]'s scheme race-free.
 #include "relax/patch_cache.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <utility>
-
-#include <fmt/format.h>
 
 #include "isoremesh/errors.h"
 
@@ -27,15 +27,16 @@ void CachedPatch::set_reference_faces(std::vector<Index> faces) {
 PatchCache::PatchCache(Index num_reference_faces, std::size_t memory_limit_bytes, double evict_fraction)
     : limit_(memory_limit_bytes), evict_fraction_(evict_fraction), by_face_(num_reference_faces) {
   if (!(evict_fraction > 0.0 && evict_fraction <= 1.0))
-    throw InvalidOptions(fmt::format("patch cache: the eviction fraction must be in (0, 1] (got {})", evict_fraction));
+    throw InvalidOptions(
+        fmt::format("patch cache: the eviction fraction must be in (0, 1] (got {})", evict_fraction));
 }
 
 void PatchCache::insert(std::shared_ptr<const CachedPatch> patch) {
   if (!patch) return;
   for (Index f : patch->reference_faces())
     if (f >= by_face_.size())
-      throw InvalidInput(fmt::format("patch cache: patch covers face {} but the reference mesh has {} faces", f,
-                                     by_face_.size()));
+      throw InvalidInput(fmt::format("patch cache: patch covers face {} but the reference mesh has {} faces",
+                                     f, by_face_.size()));
   std::unique_lock lock(mutex_);
   const std::size_t bytes = charged_bytes(*patch);
   while (patches_ > 0 && bytes_ + bytes > limit_) {
@@ -79,13 +80,16 @@ void PatchCache::evict_least_recently_used() {
   const std::size_t evict = std::clamp<std::size_t>(count, 1, ages.size());
   // Ties (never, with a strictly increasing clock) would be broken by slot, deterministically.
   std::nth_element(ages.begin(), ages.begin() + static_cast<std::ptrdiff_t>(evict - 1), ages.end(),
-                   [](const Age& a, const Age& b) { return a.stamp < b.stamp || (a.stamp == b.stamp && a.slot < b.slot); });
+                   [](const Age& a, const Age& b) {
+                     return a.stamp < b.stamp || (a.stamp == b.stamp && a.slot < b.slot);
+                   });
   for (std::size_t k = 0; k < evict; ++k) {
     const std::uint32_t s = ages[k].slot;
     for (Index f : slots_[s]->reference_faces()) {
       auto& entries = by_face_[f];
       // Keeps the insertion order of the rest.
-      entries.erase(std::find_if(entries.begin(), entries.end(), [s](const Entry& e) { return e.slot == s; }));
+      entries.erase(
+          std::find_if(entries.begin(), entries.end(), [s](const Entry& e) { return e.slot == s; }));
     }
     bytes_ -= charged_bytes(*slots_[s]);
     slots_[s].reset();  // a reader holding the patch keeps it alive

@@ -258,7 +258,8 @@ PatchBuilder::PatchBuilder(const ReferenceMesh& reference, const PatchOptions& o
   }
 }
 
-PatchBuilder::Result PatchBuilder::build(Index start, std::span<const std::span<const SurfacePoint>> targets) const {
+PatchBuilder::Result PatchBuilder::build(Index start,
+                                         std::span<const std::span<const SurfacePoint>> targets) const {
   const ReferenceMesh& r = reference_;
   SearchScratch& scratch = search_scratch();
   const std::size_t nf = r.num_faces();
@@ -319,8 +320,8 @@ PatchBuilder::Result PatchBuilder::build(Index start, std::span<const std::span<
   std::vector<Index> goals{start};
   goals.insert(goals.end(), found.begin(), found.end());
   for (std::size_t k = 0; k < found.size(); ++k) {
-    if (found[k] == start || std::find(found.begin(), found.begin() + static_cast<std::ptrdiff_t>(k), found[k]) !=
-                                 found.begin() + static_cast<std::ptrdiff_t>(k))
+    if (found[k] == start || std::find(found.begin(), found.begin() + static_cast<std::ptrdiff_t>(k),
+                                       found[k]) != found.begin() + static_cast<std::ptrdiff_t>(k))
       continue;  // same ball as one already searched
     auto goals_seen = [&] {
       for (Index g : goals)
@@ -464,7 +465,8 @@ PatchBuilder::Result PatchBuilder::assemble(std::vector<Index> faces) const {
 
   std::vector<Vec3> positions(nv);
   for (Index v = 0; v < nv; ++v) positions[v] = r.positions[patch->vertices[v]];
-  const ParametrizationStatus ps = mean_value_parametrization(positions, patch->corners, patch->boundary, patch->uv);
+  const ParametrizationStatus ps =
+      mean_value_parametrization(positions, patch->corners, patch->boundary, patch->uv);
   switch (ps) {
     case ParametrizationStatus::ok:
       break;
@@ -478,7 +480,8 @@ PatchBuilder::Result PatchBuilder::assemble(std::vector<Index> faces) const {
   return {std::move(patch), PatchStatus::ok};
 }
 
-PatchLocation locate_in_patch(const Patch& patch, Index start, const Bary& from, Vec2 target, std::uint64_t seed) {
+PatchLocation locate_in_patch(const Patch& patch, Index start, const Bary& from, Vec2 target,
+                              std::uint64_t seed) {
   PatchLocation out;
   const auto triangle_bary = [&](Index t, Vec2 p) {
     const auto& c = patch.corners[t];
@@ -621,8 +624,8 @@ class PatchRelocator final : public Relocator {
     // The request's parameter points in the patch found: u[0] for v, u[1], u[2] for the others.
     std::array<Vec2, 3> u{};
     Index t0 = kInvalidIndex;
-    std::shared_ptr<const CachedPatch> cached =
-        cache_.find(start, groups, [&](const CachedPatch& cp, Index local, std::span<const PatchCache::GroupHit> hits) {
+    std::shared_ptr<const CachedPatch> cached = cache_.find(
+        start, groups, [&](const CachedPatch& cp, Index local, std::span<const PatchCache::GroupHit> hits) {
           const auto& patch = static_cast<const Patch&>(cp);
           const double r2 = square(std::max(options_.reuse_radius, patch.own_radius));
           u[0] = patch.parameter_point(local, q.refs[0].bary);
@@ -668,7 +671,8 @@ class PatchRelocator final : public Relocator {
       const Vec2 target = q.beta[0] * u[0] + q.beta[1] * u[1] + q.beta[2] * u[2];
       // Reproducible walk choices: seeded by the request, not by the thread.
       std::uint64_t seed = start;
-      for (double b : q.refs[0].bary) seed = seed * 0x9e3779b97f4a7c15ULL + static_cast<std::uint64_t>(b * 0x1p52);
+      for (double b : q.refs[0].bary)
+        seed = seed * 0x9e3779b97f4a7c15ULL + static_cast<std::uint64_t>(b * 0x1p52);
       const PatchLocation at = locate_in_patch(patch, t0, q.refs[0].bary, target, seed);
       if (at.kind == PatchLocation::Kind::outside && from_cache) {
         cached.reset();  // retry with a patch built around this target

@@ -20,7 +20,7 @@ namespace isoremesh::relaxation {
 
 struct PatchOptions {
   std::size_t cache_bytes = std::size_t{256} << 20;  //!< cleanup threshold of the patch cache (paper: 256 MB)
-  double evict_fraction = 0.2;                       //!< share of the patches dropped per cleanup (paper: 20%)
+  double evict_fraction = 0.2;  //!< share of the patches dropped per cleanup (paper: 20%)
   //! Rings of faces added around the union of the three searches, so that the target, which
   //! may leave the hull of the three faces, and the neighbours' targets are covered.
   int margin_rings = 2;
@@ -53,10 +53,11 @@ class Patch final : public CachedPatch {
   static constexpr Index kRim = kInvalidIndex;
 
   std::vector<std::array<Index, 3>> corners;  //!< local vertex of each corner of each local face
-  std::vector<std::array<Index, 3>> across;   //!< 3s+j of the local face edge across edge i, or kBarrier / kRim
-  std::vector<Index> vertices;                //!< reference vertex of each local vertex
-  std::vector<Vec2> uv;                       //!< parameter point of each local vertex (unit disk)
-  std::vector<Index> boundary;                //!< the boundary loop, counter-clockwise on the unit circle
+  std::vector<std::array<Index, 3>>
+      across;                   //!< 3s+j of the local face edge across edge i, or kBarrier / kRim
+  std::vector<Index> vertices;  //!< reference vertex of each local vertex
+  std::vector<Vec2> uv;         //!< parameter point of each local vertex (unit disk)
+  std::vector<Index> boundary;  //!< the boundary loop, counter-clockwise on the unit circle
   //! Bit i: local edge i is a feature edge of R inside the patch (only without cut_at_features).
   std::vector<std::uint8_t> feature_edges;
   bool interior_features = false;
@@ -89,7 +90,8 @@ enum class PatchStatus {
 //! two are. The first entry is the point itself.
 std::vector<SurfacePoint> surface_point_aliases(const ReferenceMesh& reference, const SurfacePoint& p);
 //! The same, into `out` (its storage is reused).
-void surface_point_aliases(const ReferenceMesh& reference, const SurfacePoint& p, std::vector<SurfacePoint>& out);
+void surface_point_aliases(const ReferenceMesh& reference, const SurfacePoint& p,
+                           std::vector<SurfacePoint>& out);
 
 //! Gathers and parametrises patches of one reference mesh (which must outlive it). build() may be
 //! called from several threads at once.

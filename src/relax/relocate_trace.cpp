@@ -47,7 +47,7 @@ struct Corner {
 
 struct FanInfo {
   double total_angle = 0.0;
-  bool closed = true;   // the faces around the vertex form a full cycle
+  bool closed = true;    // the faces around the vertex form a full cycle
   bool barrier = false;  // some edge at the vertex is a feature or boundary edge
 };
 
@@ -59,7 +59,9 @@ class Tracer {
 
  private:
   [[nodiscard]] Vec3 corner(Index f, int i) const { return r_.corner(f, i); }
-  [[nodiscard]] bool is_barrier(Index fe) const { return r_.across[fe] == kInvalidIndex || r_.feature[fe] != 0; }
+  [[nodiscard]] bool is_barrier(Index fe) const {
+    return r_.across[fe] == kInvalidIndex || r_.feature[fe] != 0;
+  }
   [[nodiscard]] double corner_angle(Corner c) const {
     const Vec3 p = corner(c.face, c.corner);
     return angle_between(corner(c.face, next3(c.corner)) - p, corner(c.face, prev3(c.corner)) - p);
@@ -231,7 +233,8 @@ TraceResult Tracer::run(const SurfacePoint& start, const Vec3& direction, double
       auto& x = db[static_cast<std::size_t>(i)];
       // Never cross back through the entry edge at t = 0, and keep edge-parallel walks on the
       // edge: both would otherwise ping-pong on rounding noise.
-      if (b[static_cast<std::size_t>(i)] == 0.0 && x < 0.0 && (i == entry || -x <= kParallel * max_rate)) x = 0.0;
+      if (b[static_cast<std::size_t>(i)] == 0.0 && x < 0.0 && (i == entry || -x <= kParallel * max_rate))
+        x = 0.0;
     }
     int exit = -1;
     double t_exit = std::numeric_limits<double>::infinity();
@@ -308,8 +311,8 @@ TraceResult Tracer::run(const SurfacePoint& start, const Vec3& direction, double
 
 }  // namespace
 
-TraceResult trace_straightest(const ReferenceMesh& reference, const SurfacePoint& start, const Vec3& direction,
-                              double length, const TraceOptions& options) {
+TraceResult trace_straightest(const ReferenceMesh& reference, const SurfacePoint& start,
+                              const Vec3& direction, double length, const TraceOptions& options) {
   return Tracer(reference, options).run(start, direction, length);
 }
 

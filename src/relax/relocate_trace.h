@@ -41,7 +41,7 @@ struct TraceResult {
 //! rescaled to the vertex's total angle (the 2π-normalised tangent space of §10.2). A zero
 //! length or a direction normal to the start face returns the start unchanged. Thread-safe
 //! (reads R only); deterministic.
-TraceResult trace_straightest(const ReferenceMesh& reference, const SurfacePoint& start, const Vec3& direction,
-                              double length, const TraceOptions& options = {});
+TraceResult trace_straightest(const ReferenceMesh& reference, const SurfacePoint& start,
+                              const Vec3& direction, double length, const TraceOptions& options = {});
 
 }  // namespace isoremesh::relaxation

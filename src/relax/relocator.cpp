@@ -20,7 +20,8 @@ class TraceRelocator final : public Relocator {
     Relocation out;
     out.point = q.refs[0];
     // β0·x_v + β1·x_j + β2·x_k − x_v, written without the cancelling x_v terms.
-    const Vec3 d = q.beta[1] * (q.positions[1] - q.positions[0]) + q.beta[2] * (q.positions[2] - q.positions[0]);
+    const Vec3 d =
+        q.beta[1] * (q.positions[1] - q.positions[0]) + q.beta[2] * (q.positions[2] - q.positions[0]);
     const TraceResult t = trace_straightest(reference_, q.refs[0], d, q.planar_length);
     switch (t.stop) {
       case TraceStop::completed:

@@ -170,7 +170,8 @@ bool is_simple_polygon(std::span<const Vec2> polygon) {
       const double o2 = orient(a, b, d);
       const double o3 = orient(c, d, a);
       const double o4 = orient(c, d, b);
-      if (((o1 > 0.0 && o2 < 0.0) || (o1 < 0.0 && o2 > 0.0)) && ((o3 > 0.0 && o4 < 0.0) || (o3 < 0.0 && o4 > 0.0)))
+      if (((o1 > 0.0 && o2 < 0.0) || (o1 < 0.0 && o2 > 0.0)) &&
+          ((o3 > 0.0 && o4 < 0.0) || (o3 < 0.0 && o4 > 0.0)))
         return false;
     }
   }

@@ -68,10 +68,10 @@ CellCentroid weighted_cell_centroid(const FlatRing& ring, double rho_centre, std
                                     std::span<const std::uint8_t> clip, CellWorkspace& work);
 
 struct FanLocation {
-  int sector = 0;                      //!< j: the target lies in the fan triangle (v, w_j, w_{j+1})
+  int sector = 0;                       //!< j: the target lies in the fan triangle (v, w_j, w_{j+1})
   std::array<double, 3> beta{1, 0, 0};  //!< barycentric w.r.t. (0, q_j, q_{j+1}), all >= 0
-  Vec2 target;                         //!< the (possibly shortened) target
-  bool shortened = false;              //!< the centroid lay outside the ring
+  Vec2 target;                          //!< the (possibly shortened) target
+  bool shortened = false;               //!< the centroid lay outside the ring
 };
 
 //! Locates target in the fan. A target beyond the ring is pulled back along its ray to

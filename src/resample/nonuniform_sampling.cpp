@@ -27,7 +27,10 @@ double solve_marginal(double d1, double s, double target) {
   for (int it = 0; it < 100; ++it) {
     const double g = G(u) - target;
     if (g == 0.0) return u;
-    if (g < 0.0) lo = u; else hi = u;
+    if (g < 0.0)
+      lo = u;
+    else
+      hi = u;
     const double slope = u * (d1 * (1.0 - u) + s * u);
     double next = slope > 0.0 ? u - g / slope : 0.5 * (lo + hi);
     if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);  // Newton left the bracket: bisect
@@ -68,7 +71,8 @@ BarycentricSampler density_sampler(const ReferenceMesh& R, NonuniformMethod meth
     const Triangle& t = R.faces[f];
     const std::array<double, 3> d{R.density[t[0]], R.density[t[1]], R.density[t[2]]};
     if (d[0] == d[1] && d[1] == d[2]) return uniform_barycentric(rng);
-    return method == NonuniformMethod::inversion ? inversion_barycentric(rng, d) : linear_density_barycentric(rng, d);
+    return method == NonuniformMethod::inversion ? inversion_barycentric(rng, d)
+                                                 : linear_density_barycentric(rng, d);
   };
 }
 

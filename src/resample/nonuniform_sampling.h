@@ -33,6 +33,7 @@ enum class NonuniformMethod {
 
 //! The sampler of the mutual tessellation (MutualTessellationOptions::sampler) for R.density.
 //! Holds a reference to R, which must outlive it.
-BarycentricSampler density_sampler(const ReferenceMesh& R, NonuniformMethod method = NonuniformMethod::inversion);
+BarycentricSampler density_sampler(const ReferenceMesh& R,
+                                   NonuniformMethod method = NonuniformMethod::inversion);
 
 }  // namespace isoremesh

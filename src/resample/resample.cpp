@@ -44,14 +44,16 @@ EvolvingMesh make_evolving_mesh(const ReferenceMesh& reference, const MutualTess
     chain.push_back(t[static_cast<std::size_t>((edge_of(fe) + 1) % 3)]);
     for (std::size_t k = 0; k + 1 < chain.size(); ++k) {
       const Index h = e.mesh.find_halfedge(chain[k], chain[k + 1]);
-      if (h == HalfedgeMesh::kInvalid) throw RemeshFailure("a feature edge is missing from the mutual tessellation");
+      if (h == HalfedgeMesh::kInvalid)
+        throw RemeshFailure("a feature edge is missing from the mutual tessellation");
       e.mesh.set_feature_edge(h, true);
     }
   }
   return e;
 }
 
-EvolvingMesh resample(const ReferenceMesh& reference, const ResampleOptions& options, ResampleReport* report) {
+EvolvingMesh resample(const ReferenceMesh& reference, const ResampleOptions& options,
+                      ResampleReport* report) {
   PartitionOptions partition;
   partition.use_features = !reference.skeleton.backbones.empty();
   partition.corners = reference.skeleton.corners;
@@ -66,9 +68,10 @@ EvolvingMesh resample(const ReferenceMesh& reference, const ResampleOptions& opt
   for (std::size_t c = 0; c < budget.num_components(); ++c) {
     const std::size_t fixed = budget.corner_samples[c] + skeleton.placed[c];
     if (fixed >= budget.samples[c])
-      throw InvalidOptions(fmt::format("a budget of {} vertices is too small for the feature skeleton of "
-                                       "component {} ({} corners and feature samples)",
-                                       options.target_vertices, c, fixed));
+      throw InvalidOptions(
+          fmt::format("a budget of {} vertices is too small for the feature skeleton of "
+                      "component {} ({} corners and feature samples)",
+                      options.target_vertices, c, fixed));
     budget.surface_samples[c] = budget.samples[c] - fixed;
     budget.feature_samples[c] = skeleton.placed[c];
   }
@@ -94,9 +97,10 @@ EvolvingMesh resample(const ReferenceMesh& reference, const ResampleOptions& opt
   Rng rng(options.seed ^ 0x5bd1e9955bd1e995ULL);
   local.budget_removals = enforce_budget(e, options.target_vertices, rng);
   if (e.mesh.num_vertices() != options.target_vertices) {
-    throw RemeshFailure(fmt::format("resampling reached {} vertices instead of {} ({} original vertices could "
-                                    "not be deleted)",
-                                    e.mesh.num_vertices(), options.target_vertices, removal.kept));
+    throw RemeshFailure(
+        fmt::format("resampling reached {} vertices instead of {} ({} original vertices could "
+                    "not be deleted)",
+                    e.mesh.num_vertices(), options.target_vertices, removal.kept));
   }
   local.flips += restore_delaunay(e.mesh, e.positions);
   e.garbage_collect();

@@ -28,7 +28,8 @@ struct ResampleOptions {
 //! vertex carries its surface point on R; E's feature edges follow R's skeleton. Throws
 //! InvalidOptions if the budget cannot carry R's topology or corners, RemeshFailure if the
 //! budget cannot be met exactly.
-EvolvingMesh resample(const ReferenceMesh& reference, const ResampleOptions& options, ResampleReport* report = nullptr);
+EvolvingMesh resample(const ReferenceMesh& reference, const ResampleOptions& options,
+                      ResampleReport* report = nullptr);
 
 //! Builds E from a mutual tessellation: R's vertices (flagged kVertexOld, identity surface
 //! points) followed by its new points. Edge samples are flagged kVertexFeature, and the E edges

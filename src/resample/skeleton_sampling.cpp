@@ -84,7 +84,8 @@ SkeletonSampling sample_skeleton(const ReferenceMesh& R, const ComponentBudget& 
     const Backbone& bb = skeleton.backbones[b];
     const Index c = component[b];
     // Refinement may ask for more samples than the partition's share: the surface gives them.
-    const std::size_t share = options.chord_tolerance > 0.0 ? budget.samples[c] / 2 : budget.feature_samples[c];
+    const std::size_t share =
+        options.chord_tolerance > 0.0 ? budget.samples[c] / 2 : budget.feature_samples[c];
     const std::size_t available = share > out.placed[c] ? share - out.placed[c] : 0;
     const double gaps = static_cast<double>(open[c] + budget.feature_samples[c]);
     const double spacing_global = gaps > 0.0 ? mass[c] / gaps : 0.0;  // R_f^{-1}

@@ -27,7 +27,7 @@ struct SkeletonSamplingOptions {
 };
 
 struct SkeletonSampling {
-  EdgeSamples edge_samples;         //!< samples strictly inside R's feature edges (canonical side)
+  EdgeSamples edge_samples;          //!< samples strictly inside R's feature edges (canonical side)
   std::vector<Index> kept_vertices;  //!< R vertices that are samples: corners, then snapped samples
   std::vector<std::uint8_t> corner;  //!< per R vertex: 1 for skeleton corners
   //! Per component: feature samples placed (edge samples + snapped vertices, corners excluded).

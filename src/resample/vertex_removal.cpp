@@ -43,7 +43,8 @@ struct LoopSplitter {
   }
 
   // Splits at (i, j) and triangulates each side with its own plane normal.
-  bool split_at(const std::vector<Index>& loop, int i, int j, const Vec3& first_normal, const Vec3& second_normal) {
+  bool split_at(const std::vector<Index>& loop, int i, int j, const Vec3& first_normal,
+                const Vec3& second_normal) {
     std::vector<Index> first(loop.begin() + i, loop.begin() + j + 1);
     std::vector<Index> second(loop.begin() + j, loop.end());
     second.insert(second.end(), loop.begin(), loop.begin() + i + 1);
@@ -148,7 +149,8 @@ bool remove_vertex(EvolvingMesh& e, Index v, const Vec3& normal) {
   std::vector<int> feature_positions;
   for (std::size_t k = 0; k < loop.size(); ++k) {
     const Index h = m.find_halfedge(v, loop[k]);
-    if (m.is_feature_edge(h) && !(boundary && (k == 0 || k + 1 == loop.size()))) feature_positions.push_back(static_cast<int>(k));
+    if (m.is_feature_edge(h) && !(boundary && (k == 0 || k + 1 == loop.size())))
+      feature_positions.push_back(static_cast<int>(k));
   }
   const int boundary_features = boundary ? (m.is_feature_edge(m.halfedge(v)) ? 1 : 0) +
                                                (m.is_feature_edge(m.find_halfedge(v, loop.front())) ? 1 : 0)
@@ -216,7 +218,8 @@ RemovalStats remove_old_vertices(EvolvingMesh& e, const ReferenceMesh& reference
   }
   for (Index v : failed) {
     const Index rv = reference_vertex(reference, e.refs[v]);
-    const Vec3 n = rv != kInvalidIndex && !reference.vertex_normals.empty() ? reference.vertex_normals[rv] : Vec3{};
+    const Vec3 n =
+        rv != kInvalidIndex && !reference.vertex_normals.empty() ? reference.vertex_normals[rv] : Vec3{};
     if (remove_vertex(e, v) || (squared_norm(n) > 0.0 && remove_vertex(e, v, n))) {
       ++stats.removed;
     } else {
@@ -233,7 +236,8 @@ std::size_t enforce_budget(EvolvingMesh& e, std::size_t budget, Rng& rng) {
   if (count <= budget) return 0;
   std::vector<Index> candidates;
   for (Index v = 0; v < e.mesh.vertices_size(); ++v)
-    if (!e.mesh.is_deleted_vertex(v) && !e.mesh.is_isolated(v) && e.flags[v] == 0 && !e.mesh.is_boundary_vertex(v))
+    if (!e.mesh.is_deleted_vertex(v) && !e.mesh.is_isolated(v) && e.flags[v] == 0 &&
+        !e.mesh.is_boundary_vertex(v))
       candidates.push_back(v);
   std::size_t attempts = 50 * (count - budget) + 100;
   while (count > budget && !candidates.empty() && attempts-- > 0) {

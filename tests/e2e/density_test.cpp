@@ -2,11 +2,12 @@
 // a ratio of vertex densities after relaxation (ρ = d², ALGORITHM.md §9), the curvature density
 // concentrates vertices where the surface bends, and the guarantees (exact N, the input's
 // topology, every vertex on the input) hold with and without features.
+#include "isoremesh/density.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "isoremesh/density.h"
 #include "isoremesh/errors.h"
 #include "isoremesh/metrics.h"
 #include "isoremesh/remesh.h"
@@ -129,8 +130,9 @@ TEST(AdaptiveRemesh, BadUserDensityIsAnError) {
     remesh(sphere, options);
     ADD_FAILURE() << "no error";
   } catch (const InvalidInput& e) {
-    EXPECT_NE(std::string(e.what()).find("sphere.off: the density file d.txt has 161 values for the 162 vertices"),
-              std::string::npos)
+    EXPECT_NE(
+        std::string(e.what()).find("sphere.off: the density file d.txt has 161 values for the 162 vertices"),
+        std::string::npos)
         << e.what();
   }
   options.density.values.assign(sphere.num_vertices(), 1.0);

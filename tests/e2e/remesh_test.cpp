@@ -19,15 +19,16 @@ struct Expect {
   double min_angle = 25.0;
 };
 
-RemeshResult check_run(const TriangleMesh& input, std::size_t n, const Expect& expect, RemeshOptions options = {}) {
+RemeshResult check_run(const TriangleMesh& input, std::size_t n, const Expect& expect,
+                       RemeshOptions options = {}) {
   options.target_vertices = n;
   RemeshResult result = remesh(input, options);
   EXPECT_EQ(result.mesh.num_vertices(), n);
   const Topology in = compute_topology(input);
   const Topology out = compute_topology(result.mesh);
-  EXPECT_TRUE(same_topology(in, out)) << "genus " << in.genus << " -> " << out.genus << ", components "
-                                      << in.components << " -> " << out.components << ", boundary loops "
-                                      << in.boundary_loops << " -> " << out.boundary_loops;
+  EXPECT_TRUE(same_topology(in, out))
+      << "genus " << in.genus << " -> " << out.genus << ", components " << in.components << " -> "
+      << out.components << ", boundary loops " << in.boundary_loops << " -> " << out.boundary_loops;
   EXPECT_TRUE(out.oriented);
   EXPECT_TRUE(out.edge_manifold);
   EXPECT_TRUE(out.vertex_manifold);
@@ -35,7 +36,8 @@ RemeshResult check_run(const TriangleMesh& input, std::size_t n, const Expect& e
   EXPECT_EQ(out.duplicate_faces, 0u);
   // Every output vertex is its surface point evaluated on the input, bit for bit.
   EXPECT_EQ(result.surface_points.size(), n);
-  for (std::size_t v = 0; v < n; ++v) EXPECT_EQ(result.mesh.positions[v], evaluate(input, result.surface_points[v]));
+  for (std::size_t v = 0; v < n; ++v)
+    EXPECT_EQ(result.mesh.positions[v], evaluate(input, result.surface_points[v]));
   const AngleStats angles = compute_angle_stats(result.mesh);
   EXPECT_GE(angles.avg_min_angle_deg, expect.min_avg_angle);
   EXPECT_GE(angles.min_angle_deg, expect.min_angle);

@@ -85,26 +85,28 @@ TEST_P(SharedMesh, RemeshKeepsGuaranteesAndQuality) {
     FeatureEdgeList boundary_vertices;
     for (const auto& e : out_boundary.edges) boundary_vertices.push_back({e[0], e[0]});
     EXPECT_FALSE(boundary_vertices.empty());
-    EXPECT_LE(feature_edge_distance(result.mesh, boundary_vertices, input, in_boundary.edges), 1e-9 * diagonal);
+    EXPECT_LE(feature_edge_distance(result.mesh, boundary_vertices, input, in_boundary.edges),
+              1e-9 * diagonal);
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Corpus, SharedMesh,
-    ::testing::Values(Case{"horse.ply", 6000, -1.0, 53.0, 0.0, 0.005}, Case{"igea.off", 10000, -1.0, 53.0, 30.0, 0.0},
-                      Case{"mannequin.off", 5000, -1.0, 53.0, 30.0, 0.0},
-                      Case{"fertility.off", 5000, -1.0, 53.0, 30.0, 0.0},
-                      Case{"fandisk.obj", 4000, 40.0, 52.0, 20.0, 0.005},
-                      Case{"camelhead.off", 3800, -1.0, 52.5, 0.0, 0.01},
-                      Case{"cylinder_open.off", 1200, -1.0, 52.5, 30.0, 0.0},
-                      Case{"bones.off", 3000, -1.0, 52.0, 0.0, 0.02},
-                      Case{"couplingdown.off", 2000, 40.0, 40.0, 0.0, 0.3},
-                      Case{"openscad_logo.off", 3000, 40.0, 50.0, 0.0, 0.02}),
-    [](const ::testing::TestParamInfo<Case>& param_info) {
-      std::string name = param_info.param.file.substr(0, param_info.param.file.find('.'));
-      std::replace(name.begin(), name.end(), '-', '_');
-      return name;
-    });
+INSTANTIATE_TEST_SUITE_P(Corpus, SharedMesh,
+                         ::testing::Values(Case{"horse.ply", 6000, -1.0, 53.0, 0.0, 0.005},
+                                           Case{"igea.off", 10000, -1.0, 53.0, 30.0, 0.0},
+                                           Case{"mannequin.off", 5000, -1.0, 53.0, 30.0, 0.0},
+                                           Case{"fertility.off", 5000, -1.0, 53.0, 30.0, 0.0},
+                                           Case{"fandisk.obj", 4000, 40.0, 52.0, 20.0, 0.005},
+                                           Case{"camelhead.off", 3800, -1.0, 52.5, 0.0, 0.01},
+                                           Case{"cylinder_open.off", 1200, -1.0, 52.5, 30.0, 0.0},
+                                           Case{"bones.off", 3000, -1.0, 52.0, 0.0, 0.02},
+                                           Case{"couplingdown.off", 2000, 40.0, 40.0, 0.0, 0.3},
+                                           Case{"openscad_logo.off", 3000, 40.0, 50.0, 0.0, 0.02}),
+                         [](const ::testing::TestParamInfo<Case>& param_info) {
+                           std::string name =
+                               param_info.param.file.substr(0, param_info.param.file.find('.'));
+                           std::replace(name.begin(), name.end(), '-', '_');
+                           return name;
+                         });
 
 }  // namespace
 }  // namespace isoremesh

@@ -66,7 +66,8 @@ TEST(HalfedgeMesh, LinkOrderMatchesFaces) {
     for (const auto& t : m.triangles())
       for (int i = 0; i < 3; ++i)
         if (t[static_cast<std::size_t>(i)] == v)
-          expected.insert({v, t[static_cast<std::size_t>((i + 1) % 3)], t[static_cast<std::size_t>((i + 2) % 3)]});
+          expected.insert(
+              {v, t[static_cast<std::size_t>((i + 1) % 3)], t[static_cast<std::size_t>((i + 2) % 3)]});
     ASSERT_EQ(expected.size(), faces) << "vertex " << v;
     for (std::size_t i = 0; i < faces; ++i)
       EXPECT_TRUE(expected.count({v, ring[i], ring[(i + 1) % ring.size()]})) << "vertex " << v << " i " << i;
@@ -169,7 +170,8 @@ TEST(HalfedgeMesh, GarbageCollectAndPermute) {
   HalfedgeMesh m(16, grid(4));
   auto ring = m.link(5);
   std::vector<Triangle> fan;
-  for (std::size_t i = 1; i + 1 < ring.size(); ++i) fan.push_back({ring[1], ring[(i + 1) % ring.size()], ring[(i + 2) % ring.size()]});
+  for (std::size_t i = 1; i + 1 < ring.size(); ++i)
+    fan.push_back({ring[1], ring[(i + 1) % ring.size()], ring[(i + 2) % ring.size()]});
   ASSERT_TRUE(m.replace_star(5, fan));
   std::vector<Index> map;
   m.garbage_collect(&map);

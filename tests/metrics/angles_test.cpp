@@ -27,7 +27,8 @@ TEST(TriangleAngles, RightIsoscelesIs45_45_90) {
 TEST(TriangleAngles, SumToPiAndAccurateForSlivers) {
   Rng rng(7);
   for (int k = 0; k < 1000; ++k) {
-    const Vec3 a = test::random_point(rng, -1, 1), b = test::random_point(rng, -1, 1), c = test::random_point(rng, -1, 1);
+    const Vec3 a = test::random_point(rng, -1, 1), b = test::random_point(rng, -1, 1),
+               c = test::random_point(rng, -1, 1);
     const auto x = triangle_angles(a, b, c);
     EXPECT_NEAR(x[0] + x[1] + x[2], std::numbers::pi, 1e-9);
   }
@@ -56,7 +57,8 @@ TEST(AngleStats, ShareBelowThirtyCountsTriangles) {
   for (int k = 0; k < 3; ++k) {
     const double s = 1.0 + k;
     const auto b = static_cast<Index>(m.positions.size());
-    m.positions.insert(m.positions.end(), {{10.0 * k, 0, 0}, {10.0 * k + s, 0, 0}, {10.0 * k + s / 2, s * h, 0}});
+    m.positions.insert(m.positions.end(),
+                       {{10.0 * k, 0, 0}, {10.0 * k + s, 0, 0}, {10.0 * k + s / 2, s * h, 0}});
     m.faces.push_back({b, b + 1, b + 2});
   }
   const auto b = static_cast<Index>(m.positions.size());
@@ -90,10 +92,10 @@ TEST(AngleStats, ValenceOfIcosphereAndUnreferencedVertices) {
 
 TEST(AngleStats, BrokenMeshesDoNotThrowAndSkipBadFaces) {
   TriangleMesh m = test::tetrahedron();
-  m.faces.push_back({0, 1, 99});                                   // out of range
+  m.faces.push_back({0, 1, 99});  // out of range
   m.positions.push_back({std::nan(""), 0, 0});
-  m.faces.push_back({0, 1, 4});                                    // non-finite corner
-  m.faces.push_back({0, 0, 1});                                    // repeated index: angle 0
+  m.faces.push_back({0, 1, 4});  // non-finite corner
+  m.faces.push_back({0, 0, 1});  // repeated index: angle 0
   AngleStats s;
   ASSERT_NO_THROW(s = compute_angle_stats(m));
   EXPECT_EQ(s.skipped_faces, 2U);

@@ -46,7 +46,8 @@ TEST(ClosestPointOnTriangle, MatchesBruteForceInAllVoronoiRegions) {
   Rng rng(42);
   int regions[3] = {0, 0, 0};
   for (int tri = 0; tri < 200; ++tri) {
-    const Vec3 a = test::random_point(rng, -1, 1), b = test::random_point(rng, -1, 1), c = test::random_point(rng, -1, 1);
+    const Vec3 a = test::random_point(rng, -1, 1), b = test::random_point(rng, -1, 1),
+               c = test::random_point(rng, -1, 1);
     const Vec3 n = normalized(cross(b - a, c - a));
     for (int k = 0; k < 100; ++k) {
       // Parameters in [-1, 2]^2 and an offset off the plane reach all seven regions.
@@ -95,7 +96,8 @@ TEST(ClosestPointOnTriangle, DegenerateTriangles) {
 double brute_distance(const TriangleMesh& m, const Vec3& p) {
   double best = std::numeric_limits<double>::infinity();
   for (const Triangle& t : m.faces)
-    best = std::min(best, distance(p, closest_point_on_triangle(p, m.positions[t[0]], m.positions[t[1]], m.positions[t[2]])));
+    best = std::min(best, distance(p, closest_point_on_triangle(p, m.positions[t[0]], m.positions[t[1]],
+                                                                m.positions[t[2]])));
   return best;
 }
 
@@ -114,7 +116,9 @@ TEST(TriangleBvh, ClosestMatchesBruteForceOnRandomSoups) {
       EXPECT_DOUBLE_EQ(hit.distance, expected);
       EXPECT_NEAR(distance(p, hit.point), hit.distance, 1e-14);
       const Triangle& t = m.faces[hit.face];
-      EXPECT_NEAR(distance(hit.point, closest_point_on_triangle(hit.point, m.positions[t[0]], m.positions[t[1]], m.positions[t[2]])), 0.0, 1e-14);
+      EXPECT_NEAR(distance(hit.point, closest_point_on_triangle(hit.point, m.positions[t[0]],
+                                                                m.positions[t[1]], m.positions[t[2]])),
+                  0.0, 1e-14);
       const TriangleBvh::Hit hinted = bvh.closest(p, hint);  // a wrong hint must not matter
       EXPECT_DOUBLE_EQ(hinted.distance, expected);
       hint = Index(rng.below(m.num_faces() + 3));  // sometimes out of range

@@ -64,7 +64,8 @@ TEST(SurfaceDistance, OneSidedDistancesDiffer) {
   EXPECT_NEAR(d.backward_max, 0.5, 1e-12);  // the vertex samples at x = 1 hit it exactly
   EXPECT_NEAR(d.hausdorff, 0.5, 1e-12);
   EXPECT_NEAR(d.backward_mean, 0.125, 0.002);
-  EXPECT_NEAR(d.backward_rms, std::sqrt(0.5 * 0.25 * 0.25 * 4.0 / 3.0), 0.002);  // sqrt(1/2 * E[x^2]), x ~ U(0, 0.5)
+  EXPECT_NEAR(d.backward_rms, std::sqrt(0.5 * 0.25 * 0.25 * 4.0 / 3.0),
+              0.002);  // sqrt(1/2 * E[x^2]), x ~ U(0, 0.5)
   EXPECT_NEAR(d.forward_mean, 0.0, 1e-14);
   // Swapping the arguments swaps the sides.
   const DistanceStats s = surface_distance(whole, half);
@@ -152,10 +153,10 @@ TEST(SurfaceDistance, EmptyAndBrokenMeshes) {
 
   TriangleMesh broken = test::tetrahedron();
   broken.positions.push_back({std::nan(""), 1, 1});
-  broken.positions.push_back({100, 100, 100});        // unreferenced: not in any box
-  broken.faces.push_back({0, 1, 4});                   // non-finite corner: ignored
-  broken.faces.push_back({0, 1, 12});                  // out of range: ignored
-  broken.faces.push_back({2, 2, 3});                   // repeated index: a segment, harmless
+  broken.positions.push_back({100, 100, 100});  // unreferenced: not in any box
+  broken.faces.push_back({0, 1, 4});            // non-finite corner: ignored
+  broken.faces.push_back({0, 1, 12});           // out of range: ignored
+  broken.faces.push_back({2, 2, 3});            // repeated index: a segment, harmless
   DistanceStats b;
   ASSERT_NO_THROW(b = surface_distance(broken, t));
   EXPECT_LT(b.hausdorff, 1e-12);

@@ -143,7 +143,8 @@ TEST(Topology, OrientationAndOrientability) {
   for (int i = 0; i < n; ++i) {
     const double u = 2 * std::numbers::pi * i / n;
     for (const double w : {-0.3, 0.3})
-      s.positions.push_back({(1 + w * std::cos(u / 2)) * std::cos(u), (1 + w * std::cos(u / 2)) * std::sin(u), w * std::sin(u / 2)});
+      s.positions.push_back({(1 + w * std::cos(u / 2)) * std::cos(u), (1 + w * std::cos(u / 2)) * std::sin(u),
+                             w * std::sin(u / 2)});
   }
   for (int i = 0; i < n; ++i) {
     const Index a = Index(2 * i), b = Index(2 * i + 1);
@@ -162,13 +163,13 @@ TEST(Topology, OrientationAndOrientability) {
 
 TEST(Topology, DegenerateDuplicateInvalidAndUnreferenced) {
   TriangleMesh m = test::tetrahedron();
-  m.positions.push_back({9, 9, 9});               // 4: unreferenced
-  m.positions.push_back({0.5, 0, 0});             // 5: on edge 0-1
-  m.faces.push_back({0, 2, 1});                   // duplicate (same orientation)
-  m.faces.push_back({1, 2, 0});                   // duplicate (flipped)
-  m.faces.push_back({0, 1, 5});                   // zero area
-  m.faces.push_back({2, 2, 3});                   // repeated index
-  m.faces.push_back({0, 1, 42});                  // invalid
+  m.positions.push_back({9, 9, 9});    // 4: unreferenced
+  m.positions.push_back({0.5, 0, 0});  // 5: on edge 0-1
+  m.faces.push_back({0, 2, 1});        // duplicate (same orientation)
+  m.faces.push_back({1, 2, 0});        // duplicate (flipped)
+  m.faces.push_back({0, 1, 5});        // zero area
+  m.faces.push_back({2, 2, 3});        // repeated index
+  m.faces.push_back({0, 1, 42});       // invalid
   Topology t;
   ASSERT_NO_THROW(t = compute_topology(m));
   EXPECT_EQ(t.faces, 9U);
@@ -202,10 +203,12 @@ TEST(Topology, SameTopology) {
   EXPECT_FALSE(same_topology(sphere_a, torus));
   EXPECT_FALSE(same_topology(sphere_a, disk));
   // Components may be listed in any order.
-  const TriangleMesh a = test::disjoint_union(test::disjoint_union(test::torus(3, 1, 8, 5), test::cube(), {10, 0, 0}),
-                                              test::tetrahedron(), {20, 0, 0});
-  const TriangleMesh b = test::disjoint_union(test::disjoint_union(test::cube(), test::tetrahedron(), {10, 0, 0}),
-                                              test::torus(3, 1, 6, 6), {20, 0, 0});
+  const TriangleMesh a =
+      test::disjoint_union(test::disjoint_union(test::torus(3, 1, 8, 5), test::cube(), {10, 0, 0}),
+                           test::tetrahedron(), {20, 0, 0});
+  const TriangleMesh b =
+      test::disjoint_union(test::disjoint_union(test::cube(), test::tetrahedron(), {10, 0, 0}),
+                           test::torus(3, 1, 6, 6), {20, 0, 0});
   EXPECT_TRUE(same_topology(compute_topology(a), compute_topology(b)));
   // Equal totals (2 components, chi 2, 2 boundary loops) but different surfaces:
   // two disks versus an annulus and a sphere.
@@ -236,9 +239,11 @@ TriangleMesh read_simple_off(const std::filesystem::path& path) {
   const auto nf = std::stoul(tokens.at(k++));
   ++k;
   for (std::size_t v = 0; v < nv; ++v, k += 3)
-    m.positions.push_back({std::stod(tokens.at(k)), std::stod(tokens.at(k + 1)), std::stod(tokens.at(k + 2))});
+    m.positions.push_back(
+        {std::stod(tokens.at(k)), std::stod(tokens.at(k + 1)), std::stod(tokens.at(k + 2))});
   for (std::size_t f = 0; f < nf; ++f, k += 4)
-    m.faces.push_back({Index(std::stol(tokens.at(k + 1))), Index(std::stol(tokens.at(k + 2))), Index(std::stol(tokens.at(k + 3)))});
+    m.faces.push_back({Index(std::stol(tokens.at(k + 1))), Index(std::stol(tokens.at(k + 2))),
+                       Index(std::stol(tokens.at(k + 3)))});
   return m;
 }
 
@@ -252,7 +257,8 @@ struct CorpusCase {
 
 TEST(Topology, SharedCorpusAgreesWithManifest) {
   const std::filesystem::path dir = std::filesystem::path(ISOREMESH_SHARED_DIR) / "meshes";
-  if (!std::filesystem::exists(dir / "bad" / "nonmanifold_edge.off")) GTEST_SKIP() << "shared meshes not found";
+  if (!std::filesystem::exists(dir / "bad" / "nonmanifold_edge.off"))
+    GTEST_SKIP() << "shared meshes not found";
   // Values from meshes/MANIFEST.md.
   const CorpusCase cases[] = {
       {"fertility.off", 1, 0, 4, true, 0},

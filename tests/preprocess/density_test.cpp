@@ -58,7 +58,8 @@ TEST(Curvature, DiscreteGaussBonnetOnClosedAndOpenMeshes) {
     const VertexCurvature k = compute_curvature(R);
     // Interior defects 2π − Σθ plus boundary turns π − Σθ sum to 2πχ (Gauss–Bonnet with the
     // geodesic curvature of the boundary).
-    EXPECT_NEAR(total_angle_defect(k), 2.0 * kPi * static_cast<double>(euler_characteristic(mesh)), 1e-10) << name;
+    EXPECT_NEAR(total_angle_defect(k), 2.0 * kPi * static_cast<double>(euler_characteristic(mesh)), 1e-10)
+        << name;
     // And K·area is that defect, vertex by vertex.
     double integrated = 0.0;
     for (Index v = 0; v < R.num_vertices(); ++v) integrated += k.gaussian[v] * k.area[v];
@@ -228,16 +229,26 @@ TEST(CurvatureDensity, ConcentratesOnCurvedPartsAndIgnoresScale) {
 }
 
 TEST(UserDensity, ValidationNamesTheVertex) {
-  EXPECT_NE(message_of([] { check_user_density({1, 2}, 3, "the density file d.txt", "m.off"); })
-                .find("m.off: the density file d.txt has 2 values for the 3 vertices"),
+  EXPECT_NE(message_of([] {
+              check_user_density({1, 2}, 3, "the density file d.txt", "m.off");
+            }).find("m.off: the density file d.txt has 2 values for the 3 vertices"),
             std::string::npos);
-  EXPECT_NE(message_of([] { check_user_density({1, -2, 3}, 3, "the values", "m.off"); }).find("vertex 1 the density -2"),
+  EXPECT_NE(message_of([] {
+              check_user_density({1, -2, 3}, 3, "the values", "m.off");
+            }).find("vertex 1 the density -2"),
             std::string::npos);
-  EXPECT_NE(message_of([] { check_user_density({1, 2, 0}, 3, "the values", "m.off"); }).find("vertex 2 the density 0"),
+  EXPECT_NE(message_of([] {
+              check_user_density({1, 2, 0}, 3, "the values", "m.off");
+            }).find("vertex 2 the density 0"),
             std::string::npos);
-  EXPECT_NE(message_of([] { check_user_density({std::nan(""), 2, 1}, 3, "v", "m"); }).find("vertex 0"),
+  EXPECT_NE(message_of([] {
+              check_user_density({std::nan(""), 2, 1}, 3, "v", "m");
+            }).find("vertex 0"),
             std::string::npos);
-  EXPECT_NE(message_of([] { check_user_density({1, INFINITY, 1}, 3, "v", "m"); }).find("vertex 1"), std::string::npos);
+  EXPECT_NE(message_of([] {
+              check_user_density({1, INFINITY, 1}, 3, "v", "m");
+            }).find("vertex 1"),
+            std::string::npos);
   EXPECT_EQ(message_of([] { check_user_density({1, 2, 3}, 3, "v", "m"); }), "");
   EXPECT_THROW(check_user_density({1, -1}, 2, "v", "m"), InvalidInput);
 }
@@ -246,7 +257,8 @@ TEST(UserDensity, SurvivesReorderingAndDroppedVertices) {
   const TriangleMesh sphere = shapes::icosphere(2);
   PreprocessOptions options;
   options.density.mode = DensityMode::user;
-  for (std::size_t v = 0; v < sphere.num_vertices(); ++v) options.density.values.push_back(1.0 + static_cast<double>(v));
+  for (std::size_t v = 0; v < sphere.num_vertices(); ++v)
+    options.density.values.push_back(1.0 + static_cast<double>(v));
   const ReferenceMesh R = preprocess(sphere, options, "sphere");
   ASSERT_EQ(R.density.size(), sphere.num_vertices());
   for (Index v = 0; v < R.num_vertices(); ++v) EXPECT_EQ(R.density[v], 1.0 + R.input_vertex[v]);
@@ -282,16 +294,18 @@ TEST(DensityFile, ReadsValuesAndNamesTheBadLine) {
   const auto good = write("good.txt", "# header\n1.5\n  2e-3  \n\n+7 # seven\n3\r\n");
   EXPECT_EQ(read_density_file(good), (std::vector<double>{1.5, 2e-3, 7.0, 3.0}));
   const auto negative = write("negative.txt", "1\n2\n-3\n");
-  EXPECT_NE(message_of([&] { read_density_file(negative); }).find("negative.txt:3: the density of vertex 2 is -3"),
-            std::string::npos);
+  EXPECT_NE(
+      message_of([&] { read_density_file(negative); }).find("negative.txt:3: the density of vertex 2 is -3"),
+      std::string::npos);
   EXPECT_THROW(read_density_file(negative), ParseError);
   const auto zero = write("zero.txt", "1\n0\n");
   EXPECT_NE(message_of([&] { read_density_file(zero); }).find("zero.txt:2:"), std::string::npos);
   const auto nan = write("nan.txt", "1\nnan\n");
   EXPECT_NE(message_of([&] { read_density_file(nan); }).find("nan.txt:2:"), std::string::npos);
   const auto two = write("two.txt", "1\n2 3\n");
-  EXPECT_NE(message_of([&] { read_density_file(two); }).find("two.txt:2: expected one density value (vertex 1)"),
-            std::string::npos);
+  EXPECT_NE(
+      message_of([&] { read_density_file(two); }).find("two.txt:2: expected one density value (vertex 1)"),
+      std::string::npos);
   const auto word = write("word.txt", "x\n");
   EXPECT_THROW(read_density_file(word), ParseError);
   EXPECT_THROW(read_density_file(dir / "missing.txt"), IOError);

@@ -1,8 +1,7 @@
 #include "preprocess/features.h"
 
-#include <gtest/gtest.h>
-
 #include <fmt/core.h>
+#include <gtest/gtest.h>
 
 #include <set>
 
@@ -33,7 +32,8 @@ void expect_consistent(const ReferenceMesh& r) {
       const Index w = b.vertices[(k + 1) % b.vertices.size()];
       const Index fe = b.edges[k];
       const Triangle& t = r.faces[face_of(fe)];
-      const Index p = t[static_cast<std::size_t>(edge_of(fe))], q = t[static_cast<std::size_t>((edge_of(fe) + 1) % 3)];
+      const Index p = t[static_cast<std::size_t>(edge_of(fe))],
+                  q = t[static_cast<std::size_t>((edge_of(fe) + 1) % 3)];
       EXPECT_TRUE((p == u && q == w) || (p == w && q == u));
       EXPECT_TRUE(r.is_feature_edge(fe));
       EXPECT_TRUE(seen.insert({std::min(u, w), std::max(u, w)}).second) << "edge in two backbones";
@@ -99,7 +99,8 @@ TEST(Features, UserEdgesAreValidated) {
   EXPECT_THROW(preprocess(mesh, options), InvalidInput);
   Index far = 0;
   for (Index v = 1; v < mesh.positions.size(); ++v)
-    if (distance(mesh.positions[v], mesh.positions[0]) > distance(mesh.positions[far], mesh.positions[0])) far = v;
+    if (distance(mesh.positions[v], mesh.positions[0]) > distance(mesh.positions[far], mesh.positions[0]))
+      far = v;
   options.features.user_edges = {{0, far}};
   try {
     preprocess(mesh, options);

@@ -55,7 +55,8 @@ TEST(Normals, PlanarPatchAndFaceSplitInvariance) {
   compute_vertex_normals(before);
   const Triangle t = sphere.faces[0];
   const Index c = static_cast<Index>(sphere.positions.size());
-  sphere.positions.push_back((sphere.positions[t[0]] + sphere.positions[t[1]] + sphere.positions[t[2]]) / 3.0);
+  sphere.positions.push_back((sphere.positions[t[0]] + sphere.positions[t[1]] + sphere.positions[t[2]]) /
+                             3.0);
   sphere.faces[0] = {t[0], t[1], c};
   sphere.faces.push_back({t[1], t[2], c});
   sphere.faces.push_back({t[2], t[0], c});
@@ -68,7 +69,8 @@ TEST(Ordering, PermutesConsistentlyAndImprovesLocality) {
   TriangleMesh mesh = shapes::uv_torus(1.0, 0.4, 80, 40);
   // Shuffle the faces so that the input order has poor locality.
   Rng rng(3);
-  for (std::size_t i = mesh.faces.size() - 1; i > 0; --i) std::swap(mesh.faces[i], mesh.faces[rng.below(i + 1)]);
+  for (std::size_t i = mesh.faces.size() - 1; i > 0; --i)
+    std::swap(mesh.faces[i], mesh.faces[rng.below(i + 1)]);
   ReferenceMesh r = ReferenceMesh::build(mesh);
   const std::vector<Triangle> shuffled = r.faces;
   reorder_for_locality(r, 24);

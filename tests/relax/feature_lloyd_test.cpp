@@ -55,7 +55,8 @@ struct Case {
 
 class FeatureModes : public testing::TestWithParam<FeatureRelaxation> {};
 
-INSTANTIATE_TEST_SUITE_P(FeatureLloyd, FeatureModes, testing::Values(FeatureRelaxation::line, FeatureRelaxation::surface),
+INSTANTIATE_TEST_SUITE_P(FeatureLloyd, FeatureModes,
+                         testing::Values(FeatureRelaxation::line, FeatureRelaxation::surface),
                          [](const auto& param_info) {
                            return param_info.param == FeatureRelaxation::line ? "line" : "surface";
                          });
@@ -127,12 +128,14 @@ LineSetup line_setup(int n, bool graded_density) {
   for (const Triangle& t : plane.faces)
     for (int i = 0; i < 3; ++i) {
       const Index a = t[static_cast<std::size_t>(i)], b = t[static_cast<std::size_t>((i + 1) % 3)];
-      if (a < b && plane.positions[a].x == 0.5 && plane.positions[b].x == 0.5) pre.features.user_edges.push_back({a, b});
+      if (a < b && plane.positions[a].x == 0.5 && plane.positions[b].x == 0.5)
+        pre.features.user_edges.push_back({a, b});
     }
   LineSetup s;
   s.r = preprocess(plane, pre);
   if (graded_density)
-    for (Index v = 0; v < s.r.num_vertices(); ++v) s.r.density[v] = std::pow(1.0 + 3.0 * s.r.positions[v].y, 2.0);
+    for (Index v = 0; v < s.r.num_vertices(); ++v)
+      s.r.density[v] = std::pow(1.0 + 3.0 * s.r.positions[v].y, 2.0);
   TriangleMesh copy;
   copy.positions = s.r.positions;
   copy.faces = s.r.faces;
@@ -151,7 +154,8 @@ LineSetup line_setup(int n, bool graded_density) {
   for (Index c : s.r.skeleton.corners) s.e.flags[c] = kVertexFeature | kVertexCorner;
   for (Index v = 0; v < m.vertices_size(); ++v)
     if (s.r.positions[v].x == 0.5) s.line.push_back(v);
-  std::sort(s.line.begin(), s.line.end(), [&](Index a, Index b) { return s.r.positions[a].y < s.r.positions[b].y; });
+  std::sort(s.line.begin(), s.line.end(),
+            [&](Index a, Index b) { return s.r.positions[a].y < s.r.positions[b].y; });
   // Move the interior line vertices by up to 30% of the spacing (order kept).
   // The new surface point lies exactly on the line edge it falls in (one zero coordinate).
   for (std::size_t k = 1; k + 1 < s.line.size(); ++k) {
@@ -177,7 +181,8 @@ LineSetup line_setup(int n, bool graded_density) {
 
 std::vector<double> gaps(const LineSetup& s) {
   std::vector<double> g;
-  for (std::size_t k = 0; k + 1 < s.line.size(); ++k) g.push_back(s.e.positions[s.line[k + 1]].y - s.e.positions[s.line[k]].y);
+  for (std::size_t k = 0; k + 1 < s.line.size(); ++k)
+    g.push_back(s.e.positions[s.line[k + 1]].y - s.e.positions[s.line[k]].y);
   return g;
 }
 
@@ -231,7 +236,9 @@ TEST(FeatureLloyd, LineStepReachesTheWeightedOneDimensionalCvt) {
   }
   // And the spacing follows 1/√d = 1/(1 + 3y) overall: the first gap is about 4x the last.
   const double first = y[1] - y[0], last = y[y.size() - 1] - y[y.size() - 2];
-  EXPECT_NEAR(first / last, (1.0 + 3.0 * 0.5 * (y[y.size() - 1] + y[y.size() - 2])) / (1.0 + 3.0 * 0.5 * (y[0] + y[1])), 0.6);
+  EXPECT_NEAR(first / last,
+              (1.0 + 3.0 * 0.5 * (y[y.size() - 1] + y[y.size() - 2])) / (1.0 + 3.0 * 0.5 * (y[0] + y[1])),
+              0.6);
 }
 
 TEST(FeatureLloyd, FrozenMovesNothing) {

@@ -21,7 +21,8 @@ namespace isoremesh {
 namespace {
 
 Vec3 reference_normal(const EvolvingMesh& e, const ReferenceMesh& r, const Triangle& t) {
-  return r.face_normals[e.refs[t[0]].face] + r.face_normals[e.refs[t[1]].face] + r.face_normals[e.refs[t[2]].face];
+  return r.face_normals[e.refs[t[0]].face] + r.face_normals[e.refs[t[1]].face] +
+         r.face_normals[e.refs[t[2]].face];
 }
 
 bool face_agrees(const EvolvingMesh& e, const ReferenceMesh& r, const Triangle& t) {
@@ -52,8 +53,10 @@ void jitter(EvolvingMesh& e, const ReferenceMesh& r, Rng& rng, double amplitude)
     bool ok = true;
     m.for_each_outgoing(v, [&](Index h) {
       const Triangle tri{v, m.to_vertex(h), m.to_vertex(m.next(h))};
-      const Vec3 nn = cross(e.positions[tri[1]] - e.positions[tri[0]], e.positions[tri[2]] - e.positions[tri[0]]);
-      ok = ok && dot(nn, reference_normal(e, r, tri)) > 0.2 * squared_norm(e.positions[tri[1]] - e.positions[tri[0]]) * 0.1;
+      const Vec3 nn =
+          cross(e.positions[tri[1]] - e.positions[tri[0]], e.positions[tri[2]] - e.positions[tri[0]]);
+      ok = ok && dot(nn, reference_normal(e, r, tri)) >
+                     0.2 * squared_norm(e.positions[tri[1]] - e.positions[tri[0]]) * 0.1;
     });
     if (!ok) {
       e.refs[v] = old_ref;
@@ -111,9 +114,11 @@ void expect_on_reference(const EvolvingMesh& e, const ReferenceMesh& r) {
 
 class RelaxOrderings : public testing::TestWithParam<RelaxOrdering> {};
 
-INSTANTIATE_TEST_SUITE_P(Relax, RelaxOrderings, testing::Values(RelaxOrdering::jacobi, RelaxOrdering::colored),
+INSTANTIATE_TEST_SUITE_P(Relax, RelaxOrderings,
+                         testing::Values(RelaxOrdering::jacobi, RelaxOrdering::colored),
                          [](const testing::TestParamInfo<RelaxOrdering>& param) {
-                           return param.param == RelaxOrdering::jacobi ? std::string("Jacobi") : std::string("Colored");
+                           return param.param == RelaxOrdering::jacobi ? std::string("Jacobi")
+                                                                       : std::string("Colored");
                          });
 
 TEST_P(RelaxOrderings, FlatSquareImprovesQuality) {
@@ -202,7 +207,8 @@ TEST_P(RelaxOrderings, FeatureLinesAreNotCrossed) {
   }
   jitter(e, r, rng, 0.3 / n);
   std::vector<int> side(e.positions.size());
-  for (std::size_t v = 0; v < side.size(); ++v) side[v] = on_line(e.positions[v]) ? 0 : (e.positions[v].x < 0.5 ? -1 : 1);
+  for (std::size_t v = 0; v < side.size(); ++v)
+    side[v] = on_line(e.positions[v]) ? 0 : (e.positions[v].x < 0.5 ? -1 : 1);
   RelaxOptions options;
   options.iterations = 60;
   options.ordering = GetParam();
@@ -266,7 +272,8 @@ TEST_P(RelaxOrderings, OverRelaxationConvergesFaster) {
   };
   const Quality plain = run(1.0);
   const Quality over = run(1.8);
-  EXPECT_GT(over.mean_min_angle, plain.mean_min_angle + 0.3) << plain.mean_min_angle << " -> " << over.mean_min_angle;
+  EXPECT_GT(over.mean_min_angle, plain.mean_min_angle + 0.3)
+      << plain.mean_min_angle << " -> " << over.mean_min_angle;
   EXPECT_GT(over.valence6, plain.valence6) << plain.valence6 << " -> " << over.valence6;
 }
 

@@ -8,9 +8,9 @@
 
 #include <algorithm>
 #include <array>
-#include <span>
 #include <cmath>
 #include <set>
+#include <span>
 #include <thread>
 
 #include "isoremesh/errors.h"
@@ -36,7 +36,9 @@ std::shared_ptr<const FakePatch> make(std::vector<Index> faces, std::size_t byte
   return std::make_shared<const FakePatch>(std::move(faces), bytes, id);
 }
 
-int id_of(const std::shared_ptr<const CachedPatch>& p) { return p ? static_cast<const FakePatch&>(*p).id : -1; }
+int id_of(const std::shared_ptr<const CachedPatch>& p) {
+  return p ? static_cast<const FakePatch&>(*p).id : -1;
+}
 
 TEST(PatchCache, HitCoversAllThreeFaces) {
   PatchCache cache(100, 1 << 20);
@@ -47,8 +49,13 @@ TEST(PatchCache, HitCoversAllThreeFaces) {
     return cache.find(a, [&](const CachedPatch& p, Index) { return p.covers(b) && p.covers(c); });
   };
   // Faces (3, 4, 5) are only together in patch 1; (3, 1, 2) in patch 0; (3, 10, 11) in patch 2.
-  for (auto [a, b, c, expected] : {std::tuple{3U, 4U, 5U, 1}, {3U, 1U, 2U, 0}, {11U, 3U, 10U, 2}, {4U, 6U, 3U, 1},
-                                   {3U, 1U, 5U, -1}, {7U, 7U, 7U, -1}, {99U, 1U, 2U, -1}}) {
+  for (auto [a, b, c, expected] : {std::tuple{3U, 4U, 5U, 1},
+                                   {3U, 1U, 2U, 0},
+                                   {11U, 3U, 10U, 2},
+                                   {4U, 6U, 3U, 1},
+                                   {3U, 1U, 5U, -1},
+                                   {7U, 7U, 7U, -1},
+                                   {99U, 1U, 2U, -1}}) {
     const auto hit = covering(a, b, c);
     EXPECT_EQ(id_of(hit), expected) << a << " " << b << " " << c;
     if (hit) {
@@ -73,11 +80,12 @@ TEST(PatchCache, GroupsAreFoundByIntersectingTheFaceLists) {
   const std::vector<Index> g1{7, 5}, g2{8, 6};
   const std::array<std::span<const Index>, 2> groups{g1, g2};
   std::vector<PatchCache::GroupHit> seen;
-  const auto hit = cache.find(3, groups, [&](const CachedPatch& p, Index local, std::span<const PatchCache::GroupHit> h) {
-    EXPECT_EQ(p.reference_faces()[local], 3U);
-    seen.assign(h.begin(), h.end());
-    return true;
-  });
+  const auto hit =
+      cache.find(3, groups, [&](const CachedPatch& p, Index local, std::span<const PatchCache::GroupHit> h) {
+        EXPECT_EQ(p.reference_faces()[local], 3U);
+        seen.assign(h.begin(), h.end());
+        return true;
+      });
   ASSERT_EQ(id_of(hit), 1);
   // A hit contains all three faces, and says where.
   ASSERT_EQ(seen.size(), 2U);
@@ -88,17 +96,22 @@ TEST(PatchCache, GroupsAreFoundByIntersectingTheFaceLists) {
   // No patch holds 3, 1 and 11 together; accept can still refuse a candidate.
   const std::vector<Index> h1{1}, h2{11};
   const std::array<std::span<const Index>, 2> none{h1, h2};
-  EXPECT_EQ(cache.find(3, none, [](const CachedPatch&, Index, std::span<const PatchCache::GroupHit>) { return true; }),
+  EXPECT_EQ(cache.find(3, none,
+                       [](const CachedPatch&, Index, std::span<const PatchCache::GroupHit>) { return true; }),
             nullptr);
-  EXPECT_EQ(cache.find(3, groups, [](const CachedPatch&, Index, std::span<const PatchCache::GroupHit>) { return false; }),
-            nullptr);
+  EXPECT_EQ(
+      cache.find(3, groups,
+                 [](const CachedPatch&, Index, std::span<const PatchCache::GroupHit>) { return false; }),
+      nullptr);
 }
 
 TEST(PatchCache, LowestFaceKeyIsOfferedFirst) {
   PatchCache cache(100, 1 << 20);
   // Face 5 lies at key 0.2 in patch 0, 0.8 in patch 1 (newer), 0.2 in patch 2 (newest).
-  cache.insert(std::make_shared<const FakePatch>(std::vector<Index>{4, 5}, 10, 0, std::vector<float>{0.5F, 0.2F}));
-  cache.insert(std::make_shared<const FakePatch>(std::vector<Index>{5, 6}, 10, 1, std::vector<float>{0.8F, 0.1F}));
+  cache.insert(
+      std::make_shared<const FakePatch>(std::vector<Index>{4, 5}, 10, 0, std::vector<float>{0.5F, 0.2F}));
+  cache.insert(
+      std::make_shared<const FakePatch>(std::vector<Index>{5, 6}, 10, 1, std::vector<float>{0.8F, 0.1F}));
   auto any = [](const CachedPatch&, Index) { return true; };
   EXPECT_EQ(id_of(cache.find(5, any)), 0);
   EXPECT_EQ(id_of(cache.find(6, any)), 1);
@@ -134,7 +147,8 @@ TEST(PatchCache, CleanupEvictsTheOldestFifthRoundedUp) {
     for (int k = 0; k < n; ++k) order[static_cast<std::size_t>(k)] = (k * 3 + 1) % n;
     if (std::set<int>(order.begin(), order.end()).size() != order.size())
       for (int k = 0; k < n; ++k) order[static_cast<std::size_t>(k)] = n - 1 - k;
-    for (int k : order) ASSERT_NE(cache.find(static_cast<Index>(k), [](const CachedPatch&, Index) { return true; }), nullptr);
+    for (int k : order)
+      ASSERT_NE(cache.find(static_cast<Index>(k), [](const CachedPatch&, Index) { return true; }), nullptr);
     cache.insert(make({999}, 100, n));
     const auto expected = static_cast<std::size_t>(std::ceil(0.2 * n));
     const auto s = cache.stats();
@@ -144,7 +158,8 @@ TEST(PatchCache, CleanupEvictsTheOldestFifthRoundedUp) {
     EXPECT_EQ(s.bytes, each * s.patches);
     // The evicted ones are exactly the first `expected` touched.
     for (std::size_t k = 0; k < order.size(); ++k) {
-      const bool present = cache.find(static_cast<Index>(order[k]), [](const CachedPatch&, Index) { return true; }) != nullptr;
+      const bool present =
+          cache.find(static_cast<Index>(order[k]), [](const CachedPatch&, Index) { return true; }) != nullptr;
       EXPECT_EQ(present, k >= expected) << "n " << n << " patch " << order[k];
     }
   }

@@ -48,7 +48,8 @@ inline TriangleMesh grid_plane(int n, double jitter, Rng& rng, bool random_diago
       const Index v = id(i, j);
       const Vec3 base = m.positions[v];
       for (int attempt = 0; attempt < 100; ++attempt) {
-        m.positions[v] = base + Vec3{(2.0 * rng.uniform() - 1.0) * jitter * h, (2.0 * rng.uniform() - 1.0) * jitter * h, 0.0};
+        m.positions[v] = base + Vec3{(2.0 * rng.uniform() - 1.0) * jitter * h,
+                                     (2.0 * rng.uniform() - 1.0) * jitter * h, 0.0};
         bool ok = true;
         for (Index f : incident[v]) ok = ok && area(f) > 0.05 * 0.5 * h * h;
         if (ok) break;
@@ -64,7 +65,9 @@ struct Placement {
   Vec3 u{0.36, 0.48, -0.8};  // orthonormal frame: u, v, n = u × v
   Vec3 v{-0.8, 0.6, 0.0};
   Vec3 origin{0.3, -1.7, 2.2};
-  [[nodiscard]] Vec3 operator()(const Vec3& p) const { return origin + p.x * u + p.y * v + p.z * cross(u, v); }
+  [[nodiscard]] Vec3 operator()(const Vec3& p) const {
+    return origin + p.x * u + p.y * v + p.z * cross(u, v);
+  }
   [[nodiscard]] Vec3 vector(double x, double y) const { return x * u + y * v; }
 };
 

@@ -41,7 +41,8 @@ double signed_area(Vec2 a, Vec2 b, Vec2 c) { return 0.5 * relaxation::cross(b - 
 std::vector<Index> boundary_loop(const TriangleMesh& m) {
   std::map<std::pair<Index, Index>, int> count;
   for (const Triangle& t : m.faces)
-    for (int i = 0; i < 3; ++i) count[{t[static_cast<std::size_t>(i)], t[static_cast<std::size_t>((i + 1) % 3)]}]++;
+    for (int i = 0; i < 3; ++i)
+      count[{t[static_cast<std::size_t>(i)], t[static_cast<std::size_t>((i + 1) % 3)]}]++;
   std::map<Index, Index> next;
   for (const auto& [e, c] : count)
     if (!count.contains({e.second, e.first})) next[e.first] = e.second;
@@ -84,11 +85,14 @@ void expect_valid_parametrization(const TriangleMesh& m) {
   for (Index v : loop) EXPECT_NEAR(relaxation::norm(uv[v]), 1.0, 1e-14);
   // Chord-length spacing: the angle between consecutive boundary points is 2π·chord/perimeter.
   double perimeter = 0.0;
-  for (std::size_t k = 0; k < loop.size(); ++k) perimeter += distance(m.positions[loop[k]], m.positions[loop[(k + 1) % loop.size()]]);
+  for (std::size_t k = 0; k < loop.size(); ++k)
+    perimeter += distance(m.positions[loop[k]], m.positions[loop[(k + 1) % loop.size()]]);
   for (std::size_t k = 0; k + 1 < loop.size(); ++k) {
     const Vec2 a = uv[loop[k]], b = uv[loop[k + 1]];
     const double angle = std::atan2(relaxation::cross(a, b), relaxation::dot(a, b));
-    EXPECT_NEAR(angle, 2 * std::numbers::pi * distance(m.positions[loop[k]], m.positions[loop[k + 1]]) / perimeter, 1e-12);
+    EXPECT_NEAR(angle,
+                2 * std::numbers::pi * distance(m.positions[loop[k]], m.positions[loop[k + 1]]) / perimeter,
+                1e-12);
   }
   for (std::size_t v = 0; v < uv.size(); ++v) {
     if (!on_boundary.contains(static_cast<Index>(v))) {
@@ -103,7 +107,8 @@ void expect_valid_parametrization(const TriangleMesh& m) {
   }
   // The triangles tile the inscribed boundary polygon.
   double polygon = 0.0;
-  for (std::size_t k = 0; k < loop.size(); ++k) polygon += 0.5 * relaxation::cross(uv[loop[k]], uv[loop[(k + 1) % loop.size()]]);
+  for (std::size_t k = 0; k < loop.size(); ++k)
+    polygon += 0.5 * relaxation::cross(uv[loop[k]], uv[loop[(k + 1) % loop.size()]]);
   EXPECT_NEAR(area, polygon, 1e-12);
 }
 
@@ -129,7 +134,8 @@ TEST(MeanValueParametrization, ReproducesLinearFunctionsInTheInterior) {
     const double a = 2 * std::numbers::pi * k / n;
     fan.positions.push_back({2.0 * std::cos(a), 2.0 * std::sin(a), 0.0});
   }
-  for (int k = 0; k < n; ++k) fan.faces.push_back({0, static_cast<Index>(1 + k), static_cast<Index>(1 + (k + 1) % n)});
+  for (int k = 0; k < n; ++k)
+    fan.faces.push_back({0, static_cast<Index>(1 + k), static_cast<Index>(1 + (k + 1) % n)});
   std::vector<Vec2> uv;
   std::vector<Index> loop;
   for (int k = 0; k < n; ++k) loop.push_back(static_cast<Index>(1 + k));
@@ -166,12 +172,13 @@ TEST(MeanValueParametrization, HalfAngleTangentIsStable) {
 
 // A random evolving triangle (v, a, b) of size s around (x, y) on the placed plane.
 // beta moves at most `step` of the way to the other corners (Lloyd steps are small).
-RelocationRequest planar_request(const ReferenceMesh& r, const test::Placement& place, Rng& rng, double x, double y,
-                                 double s, double step = 1.0) {
+RelocationRequest planar_request(const ReferenceMesh& r, const test::Placement& place, Rng& rng, double x,
+                                 double y, double s, double step = 1.0) {
   RelocationRequest q;
   const double turn = 2 * std::numbers::pi * rng.uniform();
   const Vec2 d1{std::cos(turn), std::sin(turn)}, d2{std::cos(turn + 1.1), std::sin(turn + 1.1)};
-  const Vec3 pts[3] = {place({x, y, 0}), place({x + s * d1.x, y + s * d1.y, 0}), place({x + s * d2.x, y + s * d2.y, 0})};
+  const Vec3 pts[3] = {place({x, y, 0}), place({x + s * d1.x, y + s * d1.y, 0}),
+                       place({x + s * d2.x, y + s * d2.y, 0})};
   for (std::size_t i = 0; i < 3; ++i) {
     q.refs[i] = test::locate(r, pts[i]);
     q.positions[i] = r.point(q.refs[i]);
@@ -184,8 +191,8 @@ RelocationRequest planar_request(const ReferenceMesh& r, const test::Placement& 
   b1 *= step;
   b2 *= step;
   q.beta = {1.0 - b1 - b2, b1, b2};
-  q.planar_length = distance(q.beta[0] * q.positions[0] + q.beta[1] * q.positions[1] + q.beta[2] * q.positions[2],
-                             q.positions[0]);
+  q.planar_length = distance(
+      q.beta[0] * q.positions[0] + q.beta[1] * q.positions[1] + q.beta[2] * q.positions[2], q.positions[0]);
   return q;
 }
 
@@ -243,7 +250,8 @@ TEST(PatchRelocator, ZeroDisplacementReturnsTheStart) {
   const ReferenceMesh r = ReferenceMesh::build(test::grid_plane(12, 0.3, rng, true));
   const auto relocator = make_relocator(RelocationMethod::patch, r);
   for (int k = 0; k < 50; ++k) {
-    auto q = planar_request(r, test::Placement{}, rng, 0.3 + 0.4 * rng.uniform(), 0.3 + 0.4 * rng.uniform(), 0.1);
+    auto q =
+        planar_request(r, test::Placement{}, rng, 0.3 + 0.4 * rng.uniform(), 0.3 + 0.4 * rng.uniform(), 0.1);
     // planar_request places the triangle by the placement; use the unplaced plane here.
     for (std::size_t i = 0; i < 3; ++i) {
       q.refs[i] = test::locate(r, {0.3 + 0.4 * rng.uniform(), 0.3 + 0.4 * rng.uniform(), 0.0});
@@ -260,7 +268,8 @@ TEST(PatchRelocator, ZeroDisplacementReturnsTheStart) {
 }
 
 // Builds the patch for a request directly.
-PatchBuilder::Result build_for(const PatchBuilder& builder, const ReferenceMesh& r, const RelocationRequest& q) {
+PatchBuilder::Result build_for(const PatchBuilder& builder, const ReferenceMesh& r,
+                               const RelocationRequest& q) {
   const auto a1 = relaxation::surface_point_aliases(r, q.refs[1]);
   const auto a2 = relaxation::surface_point_aliases(r, q.refs[2]);
   const std::array<std::span<const SurfacePoint>, 2> targets{a1, a2};
@@ -277,7 +286,8 @@ void expect_disk_patch(const Patch& p, const ReferenceMesh& r) {
     EXPECT_GT(signed_area(p.uv[c[0]], p.uv[c[1]], p.uv[c[2]]), 0.0);
     for (int i = 0; i < 3; ++i) {
       // Local corners are the reference face's corners, in order.
-      EXPECT_EQ(p.vertices[c[static_cast<std::size_t>(i)]], r.faces[p.reference_faces()[t]][static_cast<std::size_t>(i)]);
+      EXPECT_EQ(p.vertices[c[static_cast<std::size_t>(i)]],
+                r.faces[p.reference_faces()[t]][static_cast<std::size_t>(i)]);
       const Index a = p.across[t][static_cast<std::size_t>(i)];
       if (a == Patch::kBarrier || a == Patch::kRim) {
         ++boundary_edges;
@@ -329,7 +339,9 @@ TEST(PatchBuilder, PatchesAreParametrisedDisksOnOpenAndClosedSurfaces) {
 ReferenceMesh plane_with_feature(int n, bool slit) {
   Rng rng(1);
   ReferenceMesh r = ReferenceMesh::build(test::grid_plane(n, 0.0, rng, true));
-  auto on_line = [slit](const Vec3& p) { return std::abs(p.x - 0.5) < 1e-12 && (!slit || (p.y > 0.29 && p.y < 0.71)); };
+  auto on_line = [slit](const Vec3& p) {
+    return std::abs(p.x - 0.5) < 1e-12 && (!slit || (p.y > 0.29 && p.y < 0.71));
+  };
   for (Index f = 0; f < r.num_faces(); ++f) {
     for (int i = 0; i < 3; ++i) {
       if (on_line(r.corner(f, i)) && on_line(r.corner(f, (i + 1) % 3))) r.feature[face_edge(f, i)] = 1;
@@ -338,7 +350,9 @@ ReferenceMesh plane_with_feature(int n, bool slit) {
   return r;
 }
 
-double centroid_x(const ReferenceMesh& r, Index f) { return (r.corner(f, 0).x + r.corner(f, 1).x + r.corner(f, 2).x) / 3; }
+double centroid_x(const ReferenceMesh& r, Index f) {
+  return (r.corner(f, 0).x + r.corner(f, 1).x + r.corner(f, 2).x) / 3;
+}
 
 PatchOptions cut_options() {
   PatchOptions o;
@@ -532,7 +546,8 @@ TEST(PatchRelocator, AgreesWithTracingOnASphere) {
     for (std::size_t i = 0; i < 3; ++i) q.positions[i] = r.point(q.refs[i]);
     q.beta = {0.7, 0.15 * rng.uniform(), 0.15 * rng.uniform()};
     q.beta[0] = 1.0 - q.beta[1] - q.beta[2];
-    q.planar_length = distance(q.beta[0] * q.positions[0] + q.beta[1] * q.positions[1] + q.beta[2] * q.positions[2], p0);
+    q.planar_length =
+        distance(q.beta[0] * q.positions[0] + q.beta[1] * q.positions[1] + q.beta[2] * q.positions[2], p0);
     const auto a1 = patch->relocate(q), a2 = trace->relocate(q);
     ASSERT_EQ(a1.status, RelocationStatus::moved);
     ASSERT_EQ(a2.status, RelocationStatus::moved);
@@ -552,10 +567,12 @@ TEST(PatchRelocator, CacheStaysBoundedAndResultsStayAccurate) {
   const double h = 1.0 / n;
   std::size_t largest = 0;
   for (int k = 0; k < 1500; ++k) {
-    const auto q = planar_request(r, place, rng, 0.2 + 0.6 * rng.uniform(), 0.2 + 0.6 * rng.uniform(), 1.5 * h, 0.3);
+    const auto q =
+        planar_request(r, place, rng, 0.2 + 0.6 * rng.uniform(), 0.2 + 0.6 * rng.uniform(), 1.5 * h, 0.3);
     const auto moved = relocator->relocate(q);
     ASSERT_EQ(moved.status, RelocationStatus::moved);
-    EXPECT_LT(distance(r.point(moved.point), exact_target(q)), 0.1 * distance(exact_target(q), q.positions[0]) + 1e-15);
+    EXPECT_LT(distance(r.point(moved.point), exact_target(q)),
+              0.1 * distance(exact_target(q), q.positions[0]) + 1e-15);
     const auto s = relocator->stats();
     largest = std::max(largest, s.cache_bytes);
     ASSERT_LE(s.cache_bytes, options.cache_bytes + 40 * 1024) << "limit plus one patch";
@@ -610,7 +627,8 @@ TEST(PatchRelocator, ConcurrentRelocationsAreConsistent) {
   Rng seed_rng(17);
   const test::Placement place;
   const int n = 32;
-  const ReferenceMesh r = ReferenceMesh::build(test::placed(test::grid_plane(n, 0.25, seed_rng, true), place));
+  const ReferenceMesh r =
+      ReferenceMesh::build(test::placed(test::grid_plane(n, 0.25, seed_rng, true), place));
   PatchOptions options;
   options.cache_bytes = 128 * 1024;  // evictions while others read
   const auto relocator = relaxation::make_patch_relocator(r, options);
@@ -650,7 +668,8 @@ int inverted_faces(const EvolvingMesh& e, const ReferenceMesh& r) {
   int bad = 0;
   for (const Triangle& t : e.mesh.triangles()) {
     const Vec3 n = cross(e.positions[t[1]] - e.positions[t[0]], e.positions[t[2]] - e.positions[t[0]]);
-    const Vec3 rn = r.face_normals[e.refs[t[0]].face] + r.face_normals[e.refs[t[1]].face] + r.face_normals[e.refs[t[2]].face];
+    const Vec3 rn = r.face_normals[e.refs[t[0]].face] + r.face_normals[e.refs[t[1]].face] +
+                    r.face_normals[e.refs[t[2]].face];
     bad += dot(n, rn) > 0.0 ? 0 : 1;
   }
   return bad;

@@ -138,7 +138,8 @@ TEST(TraceStraightest, ForwardThenBackReturnsToStart) {
     for (int k = 0; k < 300; ++k) {
       const SurfacePoint s = random_point(*r, rng);
       const Vec3 n = r->face_normals[s.face];
-      const Vec3 a = normalized(cross(n, Vec3{rng.uniform() - 0.5, rng.uniform() - 0.5, rng.uniform() - 0.5}));
+      const Vec3 a =
+          normalized(cross(n, Vec3{rng.uniform() - 0.5, rng.uniform() - 0.5, rng.uniform() - 0.5}));
       const double len = 0.3 * rng.uniform();
       const auto fwd = trace_straightest(*r, s, a, len);
       if (fwd.stop != TraceStop::completed) continue;  // the plane's boundary

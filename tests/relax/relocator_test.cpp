@@ -55,7 +55,8 @@ TEST(TraceRelocator, BarrierAtTheStartBlocks) {
   q.refs[0] = test::locate(r, {0.6, 0.0, 0.0});
   q.refs[1] = test::locate(r, {0.8, -0.0, 0.0});
   q.refs[2] = test::locate(r, {0.7, 0.2, 0.0});
-  for (int i = 0; i < 3; ++i) q.positions[static_cast<std::size_t>(i)] = r.point(q.refs[static_cast<std::size_t>(i)]);
+  for (int i = 0; i < 3; ++i)
+    q.positions[static_cast<std::size_t>(i)] = r.point(q.refs[static_cast<std::size_t>(i)]);
   q.positions[1] = {0.8, -0.3, 0.0};  // pretend the target lies outside R
   q.beta = {0.5, 0.5, 0.0};
   q.planar_length = 0.1;

@@ -114,7 +114,8 @@ FlatRing flat_of(const std::vector<Vec2>& pts) {
 
 FlatRing hexagon(double r) {
   std::vector<Vec2> pts;
-  for (int i = 0; i < 6; ++i) pts.push_back({r * std::cos(i * std::numbers::pi / 3), r * std::sin(i * std::numbers::pi / 3)});
+  for (int i = 0; i < 6; ++i)
+    pts.push_back({r * std::cos(i * std::numbers::pi / 3), r * std::sin(i * std::numbers::pi / 3)});
   return flat_of(pts);
 }
 
@@ -127,8 +128,8 @@ TEST(VoronoiCell, RegularHexagonRing) {
   for (int i = 0; i < 6; ++i) {
     const Vec2 c = work.polygon[static_cast<std::size_t>(i)];
     EXPECT_NEAR(norm(c), 2.0 / std::sqrt(3.0), 1e-12);
-    EXPECT_NEAR(std::atan2(c.y, c.x), std::remainder((30.0 + 60.0 * i) * std::numbers::pi / 180.0, 2 * std::numbers::pi),
-                1e-12);
+    EXPECT_NEAR(std::atan2(c.y, c.x),
+                std::remainder((30.0 + 60.0 * i) * std::numbers::pi / 180.0, 2 * std::numbers::pi), 1e-12);
   }
   const std::vector<double> rho(6, 1.0);
   const auto cell = weighted_cell_centroid(flat, 1.0, rho, {}, work);
@@ -150,7 +151,8 @@ TEST(VoronoiCell, UniformCentroidIsPolygonCentroid) {
     const auto angles = random_angles(rng, n);
     for (int i = 0; i < n; ++i) {
       const double r = 0.8 + 0.4 * rng.uniform();
-      pts.push_back({r * std::cos(angles[static_cast<std::size_t>(i)]), r * std::sin(angles[static_cast<std::size_t>(i)])});
+      pts.push_back({r * std::cos(angles[static_cast<std::size_t>(i)]),
+                     r * std::sin(angles[static_cast<std::size_t>(i)])});
     }
     const FlatRing flat = flat_of(pts);
     if (voronoi_cell(flat, {}, work) != CellStatus::ok || !is_simple_polygon(work.polygon)) continue;
@@ -203,7 +205,8 @@ TEST(VoronoiCell, ClippingAtConstrainedLinkEdge) {
   CellWorkspace work;
   ASSERT_EQ(voronoi_cell(flat, {}, work), CellStatus::ok);
   auto beyond = [&](int i) {
-    const Vec2 a = flat.q[static_cast<std::size_t>(i)], b = flat.q[static_cast<std::size_t>((i + 1) % flat.size())];
+    const Vec2 a = flat.q[static_cast<std::size_t>(i)],
+               b = flat.q[static_cast<std::size_t>((i + 1) % flat.size())];
     double worst = 0.0;
     for (Vec2 c : work.polygon) worst = std::min(worst, cross(b - a, c - a));
     return worst;

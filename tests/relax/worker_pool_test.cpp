@@ -48,9 +48,10 @@ TEST(WorkerPool, ManyShortJobsAndJobsAfterSleep) {
 
 TEST(WorkerPool, ExceptionsReachTheCaller) {
   WorkerPool pool(2);
-  EXPECT_THROW(pool.run(100, [](std::size_t k, int) {
-    if (k == 37) throw std::runtime_error("task 37");
-  }),
+  EXPECT_THROW(pool.run(100,
+                        [](std::size_t k, int) {
+                          if (k == 37) throw std::runtime_error("task 37");
+                        }),
                std::runtime_error);
   // The pool is still usable afterwards.
   std::vector<int> count(50, 0);

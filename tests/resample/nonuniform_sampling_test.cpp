@@ -21,7 +21,8 @@ namespace isoremesh {
 namespace {
 
 const std::vector<std::array<double, 3>> kDensities = {
-    {1.0, 4.0, 0.5}, {1.0, 1.0, 3.0}, {5.0, 1.0, 1.0}, {1e-6, 1.0, 1.0}, {1.0, 1e-6, 1e6}, {2.0, 2.0, 2.0 + 1e-12},
+    {1.0, 4.0, 0.5},  {1.0, 1.0, 3.0},  {5.0, 1.0, 1.0},
+    {1e-6, 1.0, 1.0}, {1.0, 1e-6, 1e6}, {2.0, 2.0, 2.0 + 1e-12},
 };
 
 TEST(InvertLinearDensity, OnTheSimplexWithSumOneForAnyUniforms) {

@@ -28,8 +28,8 @@ void expect_valid(const ReferenceMesh& r, const EvolvingMesh& e, std::size_t bud
   const auto in = testing::soup_topology(r.faces, r.num_vertices());
   const auto out = testing::soup_topology(e.mesh.triangles(), e.mesh.vertices_size());
   EXPECT_TRUE(testing::same_soup_topology(in, out))
-      << "components " << in.components << " -> " << out.components << ", euler " << in.euler << " -> " << out.euler
-      << ", boundary loops " << in.boundary_loops << " -> " << out.boundary_loops;
+      << "components " << in.components << " -> " << out.components << ", euler " << in.euler << " -> "
+      << out.euler << ", boundary loops " << in.boundary_loops << " -> " << out.boundary_loops;
   EXPECT_TRUE(out.manifold_oriented);
   for (Index v = 0; v < e.mesh.vertices_size(); ++v) {
     const SurfacePoint& p = e.refs[v];
@@ -45,7 +45,8 @@ void expect_valid(const ReferenceMesh& r, const EvolvingMesh& e, std::size_t bud
   }
 }
 
-EvolvingMesh run(const ReferenceMesh& r, std::size_t budget, std::uint64_t seed = 1, ResampleReport* report = nullptr) {
+EvolvingMesh run(const ReferenceMesh& r, std::size_t budget, std::uint64_t seed = 1,
+                 ResampleReport* report = nullptr) {
   ResampleOptions options;
   options.target_vertices = budget;
   options.seed = seed;
@@ -86,7 +87,8 @@ TEST(Resample, OpenSurfacesKeepTheirBoundaryOnTheInputBoundary) {
       const SurfacePoint& p = e.refs[v];
       bool on_boundary = false;
       for (int i = 0; i < 3; ++i)
-        if (p.bary[static_cast<std::size_t>((i + 2) % 3)] == 0.0 && r.is_boundary_edge(face_edge(p.face, i))) on_boundary = true;
+        if (p.bary[static_cast<std::size_t>((i + 2) % 3)] == 0.0 && r.is_boundary_edge(face_edge(p.face, i)))
+          on_boundary = true;
       EXPECT_TRUE(on_boundary || e.has(v, kVertexKeep)) << "boundary vertex " << v << " is off R's boundary";
     }
   }

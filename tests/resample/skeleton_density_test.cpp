@@ -69,7 +69,8 @@ void check_equal_mass_gaps(const ReferenceMesh& R, const SkeletonSampling& s, bo
       gaps.push_back(mass - at.back());
     }
     const double spacing = mass / static_cast<double>(gaps.size());
-    for (double g : gaps) EXPECT_NEAR(g, spacing, 1e-9 * spacing) << (bb.closed ? "closed" : "open") << " backbone";
+    for (double g : gaps)
+      EXPECT_NEAR(g, spacing, 1e-9 * spacing) << (bb.closed ? "closed" : "open") << " backbone";
   }
   EXPECT_GT(backbones_with_samples, 0u);
 }
@@ -87,7 +88,8 @@ TEST(SkeletonSamplingWithDensity, EqualMassBetweenSamplesOnClosedLoops) {
       SkeletonSamplingOptions options;
       options.sqrt_density = sqrt_density;
       const SkeletonSampling s = sample_skeleton(R, budget, options);
-      EXPECT_GT(s.placed[0], 20u) << budget.feature_samples[0] << " " << budget.surface_samples[0] << " " << budget.corner_samples[0];
+      EXPECT_GT(s.placed[0], 20u) << budget.feature_samples[0] << " " << budget.surface_samples[0] << " "
+                                  << budget.corner_samples[0];
       check_equal_mass_gaps(R, s, sqrt_density);
     }
   }
