@@ -4,8 +4,6 @@
 #include <sys/resource.h>
 
 #include <cmath>
-#include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "isoremesh/errors.h"
