@@ -47,6 +47,7 @@ CASES = [
 # Canonical order of the CLI's stage names (the JSON report sorts its keys); unknown stages follow.
 STAGE_ORDER = ["read", "validate", "pre-process", "resample", "relax", "write", "evaluate"]
 THREADS = [1, 2]
+RELAX_PHASES = ["setup", "lloyd", "features", "flips", "pins", "polish"]
 
 
 @dataclass
@@ -55,6 +56,7 @@ class Run:
     peak_kib: int
     code: int
     timings: dict = field(default_factory=dict)
+    phases: dict = field(default_factory=dict)  # relaxation phases (report's relax.phases_seconds)
     digest: str = ""
 
 
@@ -165,6 +167,7 @@ def run_case(case: Case, args, tools: dict, meshes: Path, out: Path) -> dict:
                 j = json.loads(report.read_text())
                 entry["input_vertices"] = j.get("input", {}).get("vertices", "-")
                 run.timings = j.get("timings_seconds", {})
+                run.phases = j.get("relax", {}).get("phases_seconds", {})
                 run.digest = sha256(output)
             iso_runs[t].append(run)
             log(f"  run {r + 1}/{args.runs} isoremesh --threads {t}: {run.wall:.2f} s, "
@@ -189,6 +192,8 @@ def run_case(case: Case, args, tools: dict, meshes: Path, out: Path) -> dict:
             "stages_total": median(x.timings.get("total") for x in ok),
             "stages": {k: median(x.timings.get(k) for x in ok)
                        for k in dict.fromkeys(k for x in ok for k in x.timings) if k != "total"},
+            "relax_phases": {k: median(x.phases.get(k) for x in ok)
+                             for k in dict.fromkeys(k for x in ok for k in x.phases)},
             "walls": [x.wall for x in iso_runs[t]]}
     digests = {x.digest for t in THREADS for x in iso_runs[t] if x.code == 0}
     all_ok = all(x.code == 0 for t in THREADS for x in iso_runs[t])
@@ -268,6 +273,17 @@ def markdown(entries: list, meta: dict) -> str:
     if rows:
         parts += ["### isoremesh stages (s, from `--report`, 2 threads; evaluate = topology and angle checks)", "",
                   table(["case"] + stages + ["total"], rows, ["---"] + ["---:"] * (len(stages) + 1)), ""]
+
+    rows = []
+    for e in entries:
+        if "skipped" in e:
+            continue
+        p1 = e["isoremesh_t1"].get("relax_phases", {})
+        p2 = e["isoremesh_t2"].get("relax_phases", {})
+        rows.append([e["case"]] + [f"{fmt(p1.get(k), '.3f')} / {fmt(p2.get(k), '.3f')}" for k in RELAX_PHASES])
+    if rows:
+        parts += ["### isoremesh relaxation phases (s, 1 thread / 2 threads, from `--report`)", "",
+                  table(["case"] + RELAX_PHASES, rows, ["---"] + ["---:"] * len(RELAX_PHASES)), ""]
 
     if meta["cgal_available"]:
         header = ["case", "N reached", "edge length", "wall (s)", "peak RSS (MiB)", "Avg∠", "Min∠",

@@ -166,6 +166,9 @@ RemeshResult remesh(const TriangleMesh& input, const RemeshOptions& options) {
   result.relax.cache_evictions = relax_stats.relocation.cache_evictions;
   result.relax.cache_peak_bytes = relax_stats.relocation.cache_peak_bytes;
   result.relax.patch_failures = relax_stats.relocation.patch_failures;
+  result.relax.phases = {{"setup", relax_stats.seconds_setup},       {"lloyd", relax_stats.seconds_lloyd},
+                         {"features", relax_stats.seconds_features}, {"flips", relax_stats.seconds_flips},
+                         {"pins", relax_stats.seconds_pins},         {"polish", relax_stats.seconds_polish}};
   clock.done("relax");
 
   result.mesh = evolving.to_triangle_mesh();

@@ -73,6 +73,10 @@ void print_summary(const RunSummary& s) {
   fmt::print(
       "  relax    {} iterations, {} moves, {} refused, {} flips, {} pinned, last mean step {:.2e} edge\n",
       r.relax.iterations, r.relax.moves, r.relax.skipped, r.relax.flips, r.relax.pinned, r.relax.mean_step);
+  std::string phases;
+  for (const auto& p : r.relax.phases)
+    if (p.seconds > 0.0) phases += fmt::format("{} {:.3f}  ", p.stage, p.seconds);
+  if (!phases.empty()) fmt::print("           time: {}\n", phases.substr(0, phases.size() - 2));
   if (r.relax.feature_movable > 0)
     fmt::print("  features {} of {} feature vertices moved along their lines ({} moves)\n",
                r.relax.feature_movable, r.feature_vertices, r.relax.feature_moves);
@@ -172,6 +176,9 @@ void write_json_report(const std::string& path, const RunSummary& s) {
                 {"relocation", r.relax.relocation == RelocationMethod::patch ? "patch" : "trace"},
                 {"feature_vertices_movable", r.relax.feature_movable},
                 {"feature_moves", r.relax.feature_moves}};
+  json phases = json::object();
+  for (const auto& p : r.relax.phases) phases[p.stage] = p.seconds;
+  j["relax"]["phases_seconds"] = phases;
   if (r.relax.relocation == RelocationMethod::patch) {
     j["relax"]["patch_cache"] = {{"hits", r.relax.cache_hits},
                                  {"misses", r.relax.cache_misses},

@@ -532,6 +532,10 @@ std::size_t undo_folding_moves(const EvolvingMesh& e, const ReferenceMesh& r, Wo
 
 RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const RelaxOptions& options) {
   using Clock = std::chrono::steady_clock;
+  auto seconds_since = [](Clock::time_point t0) {
+    return std::chrono::duration<double>(Clock::now() - t0).count();
+  };
+  const auto setup_start = Clock::now();
   validate(mesh, reference, options);
   RelaxStats stats;
   relaxation::RelocatorOptions relocator_options;
@@ -620,7 +624,7 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
     stats.flips += relaxation::restore_delaunay_parallel(mesh.mesh, mesh.positions, pool, flip_scratch,
                                                          colored ? &flipped : nullptr);
     if (colored && !flipped.empty()) coloring->repair(flipped);
-    stats.seconds_flips += std::chrono::duration<double>(Clock::now() - t0).count();
+    return seconds_since(t0);
   };
 
   // Jacobi buffers.
@@ -650,9 +654,11 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
     feature_step.sliver_sin2 = kernel.sliver_sin2;
   }
 
+  stats.seconds_setup = seconds_since(setup_start);
   for (int it = 0; it < options.iterations; ++it) {
-    if (options.flip_between_iterations) flip();
+    if (options.flip_between_iterations) stats.seconds_flips += flip();
     if (options.pin_far_ratio > 0.0 && pin_pass(it, options.iterations)) {
+      const auto pins_start = Clock::now();
       const relaxation::PinStats pins = relaxation::pin_far_points(
           mesh, reference, free, tether, tether_r2, options.pin_far_ratio, kPinTether, kPinMinAngleDeg, pool);
       stats.pinned += pins.pinned;
@@ -661,6 +667,7 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
         if (!constant_density) update_rho();
         if (options.flip_between_iterations) flip();
       }
+      stats.seconds_pins += seconds_since(pins_start);
     }
     const auto t0 = Clock::now();
     if (colored) {
@@ -730,8 +737,10 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
       update_face_normals();
       if (!constant_density) update_rho();
     }
+    stats.seconds_lloyd += seconds_since(t0);
     if (feature_relaxer) {
       // After the surface vertices, in colour classes of their own (a fixed order for any threads).
+      const auto features_start = Clock::now();
       feature_moved.clear();
       feature_relaxer->step(mesh, feature_step, feature_moved, &pool);
       stats.feature_moves += feature_moved.size();
@@ -739,6 +748,7 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
         vertex_face_normals[v] = face_normal_of(mesh.refs[v]);
         if (!constant_density) rho[v] = weight(mesh.refs[v]);
       }
+      stats.seconds_features += seconds_since(features_start);
     }
     std::size_t moved = 0;
     double step_sum = 0.0;
@@ -751,15 +761,15 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
     }
     stats.moves += moved;
     stats.mean_step_over_edge = moved > 0 ? step_sum / static_cast<double>(moved) : 0.0;
-    stats.seconds_lloyd += std::chrono::duration<double>(Clock::now() - t0).count();
     stats.iterations_done = it + 1;
     if (options.progress && !options.progress(it + 1, options.iterations)) {
       stats.relocation = relocator->stats();
       return stats;
     }
   }
-  if (options.flip_between_iterations && options.iterations > 0) flip();
+  if (options.flip_between_iterations && options.iterations > 0) stats.seconds_flips += flip();
   if (options.polish_below_deg > 0.0 && options.iterations > 0) {
+    const auto polish_start = Clock::now();
     // Serial repair passes over the vertices of triangles thinner than the limit (few, if any).
     const double limit = std::pow(std::sin(options.polish_below_deg * std::numbers::pi / 180.0), 2);
     std::vector<Index> thin;
@@ -790,6 +800,7 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
       if (improved == 0) break;
       if (options.flip_between_iterations) flip();
     }
+    stats.seconds_polish = seconds_since(polish_start);
   }
   stats.relocation = relocator->stats();
   return stats;

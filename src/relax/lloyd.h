@@ -74,8 +74,13 @@ struct RelaxOptions {
 //! Counters are summed over all iterations; mean_step_over_edge is for the last iteration.
 struct RelaxStats {
   int iterations_done = 0;
-  double seconds_lloyd = 0;
-  double seconds_flips = 0;
+  // Wall time of each phase, summed over the iterations.
+  double seconds_setup = 0;     //!< relocator, colouring, caches and feature relaxer set-up
+  double seconds_lloyd = 0;     //!< the Lloyd moves of the surface vertices
+  double seconds_features = 0;  //!< the moves of the feature vertices along their lines
+  double seconds_flips = 0;     //!< Delaunay flips between the iterations
+  double seconds_pins = 0;      //!< error pins (finding far input vertices, pinning, their flips)
+  double seconds_polish = 0;    //!< repair moves after the last iteration
   std::size_t flips = 0;
   std::size_t moves = 0;    //!< vertex updates that changed the surface point
   std::size_t skipped = 0;  //!< free vertices left in place: invalid cell, failed or blocked relocation, fold

@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
+#include <vector>
 
 #include "isoremesh/errors.h"
 #include "isoremesh/metrics.h"
@@ -70,6 +72,29 @@ TEST(Remesh, CubeWithFeatures) {
   for (const Vec3& p : r.mesh.positions)
     if (std::abs(p.x) == 1.0 && std::abs(p.y) == 1.0 && std::abs(p.z) == 1.0) ++corners;
   EXPECT_EQ(corners, 8u);
+}
+
+TEST(Remesh, ReportsTheRelaxationPhases) {
+  RemeshOptions options;
+  options.feature_angle_deg = 40.0;
+  const RemeshResult r = check_run(shapes::cube(10), 600, {50.0, 25.0}, options);
+  double relax_stage = -1.0;
+  for (const auto& t : r.timings)
+    if (t.stage == "relax") relax_stage = t.seconds;
+  ASSERT_GE(relax_stage, 0.0);
+  std::vector<std::string> names;
+  double sum = 0.0;
+  for (const auto& p : r.relax.phases) {
+    names.push_back(p.stage);
+    EXPECT_GE(p.seconds, 0.0) << p.stage;
+    sum += p.seconds;
+  }
+  EXPECT_EQ(names, (std::vector<std::string>{"setup", "lloyd", "features", "flips", "pins", "polish"}));
+  // The phases are disjoint parts of the stage; the cube's vertices move and its creases flip.
+  EXPECT_LE(sum, relax_stage);
+  EXPECT_GT(r.relax.phases[1].seconds, 0.0);
+  EXPECT_GT(r.relax.phases[2].seconds, 0.0);
+  EXPECT_GT(r.relax.phases[3].seconds, 0.0);
 }
 
 TEST(Remesh, SlicedCadCylinderWithFeatures) {
