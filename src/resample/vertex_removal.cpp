@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <deque>
 #include <limits>
 
 namespace isoremesh {
@@ -14,24 +15,34 @@ struct LoopSplitter {
   const HalfedgeMesh& mesh;
   const std::vector<Vec3>& positions;
   Vec3 normal;
-  std::vector<Triangle> triangles;
+  std::vector<Triangle>& triangles;         // the result (cleared by the caller)
+  std::deque<std::vector<Index>>& buffers;  // split_at's sub-loops, two per recursion depth
+  std::vector<Vec3>& points;                // the positions of the loop being split
 
   // Splits a loop (counter-clockwise polygon of vertex ids) recursively at the best valid split
   // line; a loop without one is fanned from its best vertex instead, if that is valid.
-  bool split(const std::vector<Index>& loop) {
+  bool split(const std::vector<Index>& loop, std::size_t depth = 0) {
     const int n = static_cast<int>(loop.size());
     if (n < 3) return n == 2;
     if (n == 3) {
       triangles.push_back({loop[0], loop[1], loop[2]});
       return true;
     }
+    // The loop's positions, contiguous for the O(n³) search below (the recursion refills them
+    // only after this level's search is done).
+    points.resize(loop.size());
+    for (std::size_t k = 0; k < loop.size(); ++k) points[k] = positions[loop[k]];
     double best_quality = -1.0;
     int best_i = -1, best_j = -1;
     for (int i = 0; i < n; ++i) {
       for (int j = i + 2; j < n; ++j) {
         if (i == 0 && j == n - 1) continue;  // adjacent around the loop
-        const double q = split_quality(loop, i, j);
-        if (q > best_quality) {
+        // Only a split that beats the best so far needs the (costlier) check that its edge is
+        // new: the same split wins as if every candidate had been checked.
+        const double q = split_quality(loop, i, j, best_quality);
+        if (q > best_quality &&
+            mesh.find_halfedge(loop[static_cast<std::size_t>(i)], loop[static_cast<std::size_t>(j)]) ==
+                HalfedgeMesh::kInvalid) {
           best_quality = q;
           best_i = i;
           best_j = j;
@@ -39,20 +50,24 @@ struct LoopSplitter {
       }
     }
     if (best_i < 0) return fan(loop);
-    return split_at(loop, best_i, best_j, normal, normal);
+    return split_at(loop, best_i, best_j, normal, normal, depth);
   }
 
   // Splits at (i, j) and triangulates each side with its own plane normal.
   bool split_at(const std::vector<Index>& loop, int i, int j, const Vec3& first_normal,
-                const Vec3& second_normal) {
-    std::vector<Index> first(loop.begin() + i, loop.begin() + j + 1);
-    std::vector<Index> second(loop.begin() + j, loop.end());
+                const Vec3& second_normal, std::size_t depth = 0) {
+    // The two sub-loops of each recursion depth live in buffers reused from hole to hole.
+    if (buffers.size() < 2 * (depth + 1)) buffers.resize(2 * (depth + 1));
+    std::vector<Index>& first = buffers[2 * depth];
+    std::vector<Index>& second = buffers[2 * depth + 1];
+    first.assign(loop.begin() + i, loop.begin() + j + 1);
+    second.assign(loop.begin() + j, loop.end());
     second.insert(second.end(), loop.begin(), loop.begin() + i + 1);
     const Vec3 saved = normal;
     normal = first_normal;
-    const bool ok_first = split(first);
+    const bool ok_first = split(first, depth + 1);
     normal = second_normal;
-    const bool ok_second = ok_first && split(second);
+    const bool ok_second = ok_first && split(second, depth + 1);
     normal = saved;
     return ok_second;
   }
@@ -89,30 +104,35 @@ struct LoopSplitter {
   }
 
   // [A]'s criterion: (min distance of the loop vertices to the split plane)^2 / |split|^2, or
-  // -1 if the split is invalid (existing edge, or the two chains not strictly separated).
-  double split_quality(const std::vector<Index>& loop, int i, int j) const {
-    const Index a = loop[static_cast<std::size_t>(i)];
-    const Index b = loop[static_cast<std::size_t>(j)];
-    if (mesh.find_halfedge(a, b) != HalfedgeMesh::kInvalid) return -1.0;
-    const Vec3& xa = positions[a];
-    const Vec3 dir = positions[b] - xa;
+  // -1 if the two chains are not strictly separated by the split plane, or if the criterion
+  // cannot exceed `beat`. Whether the split edge already exists is the caller's check.
+  double split_quality(const std::vector<Index>& loop, int i, int j, double beat) const {
+    // (points[k] = positions[loop[k]], filled by split.)
+    const Vec3& xa = points[static_cast<std::size_t>(i)];
+    const Vec3 dir = points[static_cast<std::size_t>(j)] - xa;
     const double length2 = squared_norm(dir);
     const Vec3 m = normalized(cross(dir, normal));
     if (length2 <= 0.0 || squared_norm(m) == 0.0) return -1.0;
     const int n = static_cast<int>(loop.size());
+    // The running minimum only decreases: stop once its criterion is no better than `beat`.
+    // (With a margin for the rounding of the division below, so that no split is cut off that
+    // would have won.)
+    const double floor2 = beat > 0.0 ? beat * length2 * (1.0 - 1e-12) : 0.0;
     double min_distance = std::numeric_limits<double>::max();
     // Chain i -> j (exclusive) must lie strictly on one side, chain j -> i on the other.
     // For a counter-clockwise loop (seen along the normal) the chain i -> j lies on the side of
     // +m, the chain j -> i on the side of -m.
     for (int k = i + 1; k < j; ++k) {
-      const double s = dot(positions[loop[static_cast<std::size_t>(k)]] - xa, m);
+      const double s = dot(points[static_cast<std::size_t>(k)] - xa, m);
       if (!(s > 0.0)) return -1.0;
       min_distance = std::min(min_distance, s);
+      if (min_distance * min_distance <= floor2) return -1.0;
     }
     for (int k = j + 1; k < i + n; ++k) {
-      const double s = dot(positions[loop[static_cast<std::size_t>(k % n)]] - xa, m);
+      const double s = dot(points[static_cast<std::size_t>(k % n)] - xa, m);
       if (!(s < 0.0)) return -1.0;
       min_distance = std::min(min_distance, -s);
+      if (min_distance * min_distance <= floor2) return -1.0;
     }
     return min_distance * min_distance / length2;
   }
@@ -141,20 +161,36 @@ bool remove_vertex(EvolvingMesh& e, Index v, const Vec3& normal) {
   HalfedgeMesh& m = e.mesh;
   if (m.is_deleted_vertex(v) || m.is_isolated(v)) return false;
   const bool boundary = m.is_boundary_vertex(v);
-  const std::vector<Index> loop = m.link(v);
+  // The link in HalfedgeMesh::link's order, with the spoke v -> loop[k] of each. Per-thread
+  // buffers: this runs once per old vertex.
+  thread_local std::vector<Index> loop;
+  thread_local std::vector<Index> spokes;
+  thread_local std::vector<int> feature_positions;
+  loop.clear();
+  spokes.clear();
+  feature_positions.clear();
+  {
+    const Index start = m.halfedge(v);
+    Index h = boundary ? m.ccw_rotated(start) : start;
+    do {
+      spokes.push_back(h);
+      loop.push_back(m.to_vertex(h));
+      h = m.ccw_rotated(h);
+    } while (h != start);
+    if (boundary) {
+      spokes.push_back(start);
+      loop.push_back(m.to_vertex(start));
+    }
+  }
   const std::size_t faces = boundary ? loop.size() - 1 : loop.size();
   if (faces < (boundary ? 2U : 3U)) return false;
 
   // Feature neighbours: a vertex inside a feature chain needs the forced split along it.
-  std::vector<int> feature_positions;
-  for (std::size_t k = 0; k < loop.size(); ++k) {
-    const Index h = m.find_halfedge(v, loop[k]);
-    if (m.is_feature_edge(h) && !(boundary && (k == 0 || k + 1 == loop.size())))
+  for (std::size_t k = 0; k < loop.size(); ++k)
+    if (m.is_feature_edge(spokes[k]) && !(boundary && (k == 0 || k + 1 == loop.size())))
       feature_positions.push_back(static_cast<int>(k));
-  }
-  const int boundary_features = boundary ? (m.is_feature_edge(m.halfedge(v)) ? 1 : 0) +
-                                               (m.is_feature_edge(m.find_halfedge(v, loop.front())) ? 1 : 0)
-                                         : 0;
+  const int boundary_features =
+      boundary ? (m.is_feature_edge(m.halfedge(v)) ? 1 : 0) + (m.is_feature_edge(spokes.front()) ? 1 : 0) : 0;
   const std::size_t phi = feature_positions.size() + static_cast<std::size_t>(boundary_features);
   if (boundary && !feature_positions.empty()) return false;  // a crease ends on the boundary: corner
   if (!boundary && phi != 0 && phi != 2) return false;       // a corner of the skeleton
@@ -172,9 +208,13 @@ bool remove_vertex(EvolvingMesh& e, Index v, const Vec3& normal) {
       return remove_vertex(e, v, normal);
     }
   }
-  LoopSplitter splitter{m, e.positions, squared_norm(normal) > 0.0 ? normal : star_normal(e, v), {}};
+  thread_local std::vector<Triangle> triangles;
+  thread_local std::deque<std::vector<Index>> buffers;  // growing keeps references valid
+  thread_local std::vector<Vec3> points;
+  triangles.clear();
+  LoopSplitter splitter{m,         e.positions, squared_norm(normal) > 0.0 ? normal : star_normal(e, v),
+                        triangles, buffers,     points};
   if (squared_norm(splitter.normal) == 0.0) return false;
-  splitter.triangles.reserve(loop.size());
   bool ok;
   if (!boundary && phi == 2) {
     // The forced split along the crease; each side gets the normal of v's faces on that side.
