@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <future>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -64,6 +65,11 @@ int run_remesh(const RemeshArgs& args) {
   read_options.triangulate_polygons = args.triangulate;
   const TriangleMesh input = read_mesh(args.input, read_options);
   timings.push_back({"read", seconds_since(start)});
+  // The input's topology (for the summary and the same-topology check) is computed on a thread
+  // of its own while the library works: pre-processing and resampling run on one core, so the
+  // other one is free then. compute_topology does not throw.
+  std::future<Topology> input_topology_future =
+      std::async(std::launch::async, [&input] { return compute_topology(input); });
 
   RemeshOptions options;
   options.target_vertices = args.vertices;
@@ -106,7 +112,7 @@ int run_remesh(const RemeshArgs& args) {
   timings.push_back({"write", seconds_since(start)});
 
   start = std::chrono::steady_clock::now();
-  const Topology input_topology = compute_topology(input);
+  const Topology input_topology = input_topology_future.get();
   const Topology output_topology = compute_topology(result.mesh);
   const AngleStats angles = compute_angle_stats(result.mesh);
   std::optional<DistanceStats> distance;
