@@ -50,6 +50,32 @@ TEST(HalfedgeMesh, BuildsClosedAndOpenMeshes) {
   EXPECT_EQ(open.find_halfedge(0, 15), HalfedgeMesh::kInvalid);
 }
 
+TEST(HalfedgeMesh, BuildsAHighValenceFan) {
+  // A closed fan of 100 triangles around vertex 0, capped by a second fan around vertex 101:
+  // vertex 0 has more edges than the construction sorts by insertion.
+  constexpr Index n = 100;
+  std::vector<Triangle> faces;
+  for (Index i = 0; i < n; ++i) {
+    const Index a = 1 + i, b = 1 + (i + 1) % n;
+    faces.push_back({0, a, b});
+    faces.push_back({n + 1, b, a});
+  }
+  const HalfedgeMesh m(n + 2, faces);
+  EXPECT_EQ(m.check(), "");
+  EXPECT_EQ(euler(m), 2);
+  EXPECT_EQ(m.valence(0), n);
+  EXPECT_EQ(m.valence(n + 1), n);
+  for (Index i = 1; i <= n; ++i) {
+    EXPECT_EQ(m.valence(i), 4u);
+    const Index h = m.find_halfedge(0, i);
+    ASSERT_NE(h, HalfedgeMesh::kInvalid);
+    EXPECT_EQ(m.to_vertex(h), i);
+    EXPECT_EQ(m.from_vertex(HalfedgeMesh::opposite(h)), i);
+  }
+  EXPECT_THROW(HalfedgeMesh(3, {{0, 1, 3}}), InvalidInput);  // out-of-range index
+  EXPECT_THROW(HalfedgeMesh(3, {{0, 1, 1}}), InvalidInput);  // repeated index
+}
+
 TEST(HalfedgeMesh, RejectsNonManifoldAndMisoriented) {
   EXPECT_THROW(HalfedgeMesh(5, {{0, 1, 2}, {0, 1, 3}, {1, 0, 4}}), InvalidInput);  // three faces on (0,1)
   EXPECT_THROW(HalfedgeMesh(4, {{0, 1, 2}, {0, 1, 3}}), InvalidInput);             // same direction twice
