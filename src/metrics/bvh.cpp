@@ -149,16 +149,23 @@ struct TriangleBvh::Impl {
     return closest_point_regular(p, t.a, t.ab, t.ac);
   }
 
-  std::uint32_t build(std::vector<std::uint32_t>& order, const std::vector<Vec3>& centroids,
-                      const std::vector<Box>& boxes, std::uint32_t begin, std::uint32_t end) {
+  // A triangle during construction: moved with the partitioning, so that every level scans and
+  // partitions contiguous memory (the tree is the one an index permutation would give).
+  struct Prim {
+    Vec3 centroid;
+    Box box;
+    std::uint32_t id;
+  };
+
+  std::uint32_t build(std::vector<Prim>& prims, std::uint32_t begin, std::uint32_t end) {
     const auto index = static_cast<std::uint32_t>(nodes.size());
     nodes.emplace_back();
     parent.push_back(0);
     Box box;
     Box centroid_box;
     for (std::uint32_t i = begin; i < end; ++i) {
-      box.extend(boxes[order[i]]);
-      centroid_box.extend(centroids[order[i]]);
+      box.extend(prims[i].box);
+      centroid_box.extend(prims[i].centroid);
     }
     nodes[index].set_box(box);
     if (end - begin <= kLeafSize) {
@@ -170,14 +177,14 @@ struct TriangleBvh::Impl {
     const Vec3 extent = centroid_box.hi - centroid_box.lo;
     const int axis = extent.x >= extent.y && extent.x >= extent.z ? 0 : (extent.y >= extent.z ? 1 : 2);
     const std::uint32_t mid = begin + (end - begin) / 2;
-    std::nth_element(order.begin() + begin, order.begin() + mid, order.begin() + end,
-                     [&](std::uint32_t x, std::uint32_t y) {
-                       const double cx = centroids[x][axis];
-                       const double cy = centroids[y][axis];
-                       return cx < cy || (cx == cy && x < y);
+    std::nth_element(prims.begin() + begin, prims.begin() + mid, prims.begin() + end,
+                     [&](const Prim& x, const Prim& y) {
+                       const double cx = x.centroid[axis];
+                       const double cy = y.centroid[axis];
+                       return cx < cy || (cx == cy && x.id < y.id);
                      });
-    const std::uint32_t left = build(order, centroids, boxes, begin, mid);
-    const std::uint32_t right = build(order, centroids, boxes, mid, end);
+    const std::uint32_t left = build(prims, begin, mid);
+    const std::uint32_t right = build(prims, mid, end);
     nodes[index].first = right;
     parent[left] = parent[right] = index;
     return index;
@@ -280,18 +287,18 @@ TriangleBvh::TriangleBvh(const TriangleMesh& mesh) : impl_(std::make_unique<Impl
   }
   const auto n = static_cast<std::uint32_t>(usable.size());
   if (n == 0) return;
-  std::vector<Vec3> centroids(n);
-  std::vector<Box> boxes(n);
+  std::vector<Impl::Prim> prims(n);
   for (std::uint32_t i = 0; i < n; ++i) {
     const Triangle& t = mesh.faces[usable[i]];
-    for (const Index v : t) boxes[i].extend(mesh.positions[v]);
-    centroids[i] = (mesh.positions[t[0]] + mesh.positions[t[1]] + mesh.positions[t[2]]) / 3.0;
+    for (const Index v : t) prims[i].box.extend(mesh.positions[v]);
+    prims[i].centroid = (mesh.positions[t[0]] + mesh.positions[t[1]] + mesh.positions[t[2]]) / 3.0;
+    prims[i].id = i;
   }
-  std::vector<std::uint32_t> order(n);
-  std::iota(order.begin(), order.end(), 0U);
   impl_->nodes.reserve(2 * static_cast<std::size_t>(n) / Impl::kLeafSize + 1);
   impl_->leaf_of_slot.resize(n);
-  impl_->build(order, centroids, boxes, 0, n);
+  impl_->build(prims, 0, n);
+  std::vector<std::uint32_t> order(n);
+  for (std::uint32_t i = 0; i < n; ++i) order[i] = prims[i].id;
   impl_->tris.reserve(n);
   for (std::uint32_t i = 0; i < n; ++i) {
     const Index f = usable[order[i]];
