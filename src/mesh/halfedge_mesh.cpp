@@ -7,6 +7,7 @@
 #include <string>
 
 #include "isoremesh/errors.h"
+#include "mesh/edge_sort.h"
 
 namespace isoremesh {
 
@@ -25,48 +26,24 @@ HalfedgeMesh::HalfedgeMesh(Index num_vertices, const std::vector<Triangle>& face
   face_halfedge_.resize(nf);
   face_deleted_.assign(nf, 0);
 
-  // Directed face edges, sorted by undirected key (then face), give the edge ids and the
-  // pairing. A counting sort by the smaller vertex puts each vertex's edges into a bucket in
-  // face order; the few edges of a bucket are then sorted by the larger vertex, stably.
+  // Directed face edges, sorted by undirected key (then face), give the edge ids and the pairing.
   struct Directed {
     std::uint64_t key;
     Index from, to, face;
   };
+  std::vector<Directed> unsorted;
+  unsorted.reserve(3 * nf);
   for (Index f = 0; f < nf; ++f) {
     const Triangle& t = faces[f];
-    for (std::size_t i = 0; i < 3; ++i)
-      if (t[i] >= num_vertices || t[i] == t[(i + 1) % 3])
-        throw InvalidInput(fmt::format("face {} is invalid", f));
-  }
-  std::vector<Index> bucket(static_cast<std::size_t>(num_vertices) + 1, 0);
-  for (const Triangle& t : faces)
-    for (std::size_t i = 0; i < 3; ++i) ++bucket[std::min(t[i], t[(i + 1) % 3]) + std::size_t{1}];
-  for (std::size_t v = 0; v < num_vertices; ++v) bucket[v + 1] += bucket[v];
-  std::vector<Directed> directed(3 * nf);
-  {
-    std::vector<Index> fill(bucket.begin(), bucket.end() - 1);
-    for (Index f = 0; f < nf; ++f) {
-      const Triangle& t = faces[f];
-      for (std::size_t i = 0; i < 3; ++i) {
-        const Index a = t[i];
-        const Index b = t[(i + 1) % 3];
-        directed[fill[std::min(a, b)]++] = {edge_key(a, b), a, b, f};
-      }
+    for (std::size_t i = 0; i < 3; ++i) {
+      const Index a = t[i];
+      const Index b = t[(i + 1) % 3];
+      if (a >= num_vertices || a == b) throw InvalidInput(fmt::format("face {} is invalid", f));
+      unsorted.push_back({edge_key(a, b), a, b, f});
     }
   }
-  const auto by_key_then_face = [](const Directed& x, const Directed& y) {
-    return x.key < y.key || (x.key == y.key && x.face < y.face);
-  };
-  for (std::size_t v = 0; v < num_vertices; ++v) {
-    const auto first = directed.begin() + bucket[v], last = directed.begin() + bucket[v + 1];
-    if (last - first > 32) {
-      std::sort(first, last, by_key_then_face);  // a vertex of high valence
-      continue;
-    }
-    // Insertion sort: the bucket is in face order, so equal keys stay in face order.
-    for (auto i = first + 1; i < last; ++i)
-      for (auto j = i; j > first && j->key < (j - 1)->key; --j) std::iter_swap(j, j - 1);
-  }
+  const std::vector<Directed> directed =
+      sort_by_edge_key(unsorted, num_vertices, [](const Directed& d) { return d.key; });
   std::vector<Index> face_edge_halfedge(3 * nf);  // half-edge of local edge i of face f
   auto local_index = [&](const Directed& d) {
     const Triangle& t = faces[d.face];

@@ -6,6 +6,7 @@
 #include <unordered_map>
 
 #include "isoremesh/errors.h"
+#include "mesh/edge_sort.h"
 
 namespace isoremesh {
 
@@ -45,8 +46,8 @@ ReferenceMesh ReferenceMesh::build(const TriangleMesh& mesh) {
     if (r.vertex_face[r.faces[f][1]] == kInvalidIndex) r.vertex_face[r.faces[f][1]] = f;
     if (r.vertex_face[r.faces[f][2]] == kInvalidIndex) r.vertex_face[r.faces[f][2]] = f;
   }
-  std::sort(keys.begin(), keys.end(),
-            [](const Key& a, const Key& b) { return a.key < b.key || (a.key == b.key && a.fe < b.fe); });
+  // Generated in face-edge order, so a stable sort by key gives the order by (key, face edge).
+  keys = sort_by_edge_key(keys, nv, [](const Key& k) { return k.key; });
   for (std::size_t k = 0; k < keys.size();) {
     std::size_t e = k + 1;
     while (e < keys.size() && keys[e].key == keys[k].key) ++e;

@@ -4,6 +4,8 @@
 
 #include <algorithm>
 
+#include "mesh/edge_sort.h"
+
 namespace isoremesh::metrics {
 
 std::vector<EdgeIncidence> sorted_edge_incidences(const TriangleMesh& mesh) {
@@ -22,28 +24,8 @@ std::vector<EdgeIncidence> sorted_edge_incidences(const TriangleMesh& mesh) {
     }
   }
   // The table is generated in (face, corner) order, so a stable sort by key gives the order by
-  // (key, face, corner): a counting sort by the low vertex, then a stable sort of each (small)
-  // bucket by the high vertex. Linear for bounded valences, unlike a comparison sort of it all.
-  std::vector<std::size_t> start(nv + 1, 0);
-  for (const EdgeIncidence& e : table) ++start[e.low() + 1];
-  for (std::size_t v = 0; v < nv; ++v) start[v + 1] += start[v];
-  std::vector<EdgeIncidence> sorted(table.size());
-  {
-    std::vector<std::size_t> fill(start.begin(), start.end() - 1);
-    for (const EdgeIncidence& e : table) sorted[fill[e.low()]++] = e;
-  }
-  auto by_key = [](const EdgeIncidence& x, const EdgeIncidence& y) { return x.key < y.key; };
-  for (std::size_t v = 0; v < nv; ++v) {
-    const auto first = sorted.begin() + static_cast<std::ptrdiff_t>(start[v]);
-    const auto last = sorted.begin() + static_cast<std::ptrdiff_t>(start[v + 1]);
-    if (last - first > 32) {
-      std::stable_sort(first, last, by_key);
-      continue;
-    }
-    for (auto i = first; i != last; ++i)
-      for (auto j = i; j != first && by_key(*j, *(j - 1)); --j) std::iter_swap(j, j - 1);
-  }
-  return sorted;
+  // (key, face, corner).
+  return sort_by_edge_key(table, nv, [](const EdgeIncidence& e) { return e.key; });
 }
 
 }  // namespace isoremesh::metrics
