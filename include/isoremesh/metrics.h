@@ -145,7 +145,8 @@ class TriangleBvh {
     Vec3 point;
   };
 
-  explicit TriangleBvh(const TriangleMesh& mesh);
+  //! threads: how many threads may build it (0: all cores); the tree is the same for any number.
+  explicit TriangleBvh(const TriangleMesh& mesh, int threads = 1);
   ~TriangleBvh();
   TriangleBvh(TriangleBvh&&) noexcept;
   TriangleBvh& operator=(TriangleBvh&&) noexcept;

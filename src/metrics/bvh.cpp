@@ -2,11 +2,16 @@
 // regions of the vertices, edges and face] and a bounding-volume hierarchy over triangles
 // (median split on centroids along the widest axis) for closest-point queries, as Metro's
 // error measure needs (§12). Boxes and triangles are double precision, stored in leaf order.
+#include <tbb/parallel_invoke.h>
+#include <tbb/task_arena.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <utility>
+#include <vector>
 
 #include "isoremesh/metrics.h"
 #include "metrics/edge_table.h"
@@ -157,10 +162,27 @@ struct TriangleBvh::Impl {
     std::uint32_t id;
   };
 
-  std::uint32_t build(std::vector<Prim>& prims, std::uint32_t begin, std::uint32_t end) {
-    const auto index = static_cast<std::uint32_t>(nodes.size());
-    nodes.emplace_back();
-    parent.push_back(0);
+  // Node counts of subtrees by triangle count. A subtree's layout depends only on its size (the
+  // median split halves it), and the sizes that occur are few (at most two per depth).
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> subtree_nodes_memo;
+  std::uint32_t subtree_nodes(std::uint32_t m) {
+    for (const auto& [size, count] : subtree_nodes_memo)
+      if (size == m) return count;
+    const std::uint32_t count = m <= kLeafSize ? 1 : 1 + subtree_nodes(m / 2) + subtree_nodes(m - m / 2);
+    subtree_nodes_memo.emplace_back(m, count);
+    return count;
+  }
+  [[nodiscard]] std::uint32_t known_subtree_nodes(std::uint32_t m) const {
+    for (const auto& [size, count] : subtree_nodes_memo)
+      if (size == m) return count;
+    return 0;  // not reached: subtree_nodes(n) visited every size
+  }
+
+  // Builds the subtree of prims[begin, end) into nodes[index, index + subtree_nodes(end - begin))
+  // in depth-first order (left child index + 1, right child after the left subtree), so that
+  // subtrees can be built concurrently and the tree is the same for any thread count.
+  void build(std::vector<Prim>& prims, std::uint32_t begin, std::uint32_t end, std::uint32_t index,
+             bool concurrent) {
     Box box;
     Box centroid_box;
     for (std::uint32_t i = begin; i < end; ++i) {
@@ -172,7 +194,7 @@ struct TriangleBvh::Impl {
       nodes[index].first = begin;
       nodes[index].count = end - begin;
       for (std::uint32_t i = begin; i < end; ++i) leaf_of_slot[i] = index;
-      return index;
+      return;
     }
     const Vec3 extent = centroid_box.hi - centroid_box.lo;
     const int axis = extent.x >= extent.y && extent.x >= extent.z ? 0 : (extent.y >= extent.z ? 1 : 2);
@@ -183,12 +205,19 @@ struct TriangleBvh::Impl {
                        const double cy = y.centroid[axis];
                        return cx < cy || (cx == cy && x.id < y.id);
                      });
-    const std::uint32_t left = build(prims, begin, mid);
-    const std::uint32_t right = build(prims, mid, end);
+    const std::uint32_t left = index + 1;
+    const std::uint32_t right = left + known_subtree_nodes(mid - begin);
     nodes[index].first = right;
     parent[left] = parent[right] = index;
-    return index;
+    if (concurrent && end - begin >= kConcurrentBuild) {
+      tbb::parallel_invoke([&] { build(prims, begin, mid, left, true); },
+                           [&] { build(prims, mid, end, right, true); });
+    } else {
+      build(prims, begin, mid, left, concurrent);
+      build(prims, mid, end, right, concurrent);
+    }
   }
+  static constexpr std::uint32_t kConcurrentBuild = 4096;  // smaller subtrees are built serially
 
   void test_leaf(const Node& leaf, const Vec3& p, double& best_d2, std::uint32_t& best_slot,
                  Vec3& best_point) const {
@@ -273,7 +302,7 @@ struct TriangleBvh::Impl {
   }
 };
 
-TriangleBvh::TriangleBvh(const TriangleMesh& mesh) : impl_(std::make_unique<Impl>()) {
+TriangleBvh::TriangleBvh(const TriangleMesh& mesh, int threads) : impl_(std::make_unique<Impl>()) {
   const std::size_t nv = mesh.positions.size();
   impl_->slot_of_face.assign(mesh.faces.size(), ~std::uint32_t{0});
   std::vector<Index> usable;
@@ -294,9 +323,16 @@ TriangleBvh::TriangleBvh(const TriangleMesh& mesh) : impl_(std::make_unique<Impl
     prims[i].centroid = (mesh.positions[t[0]] + mesh.positions[t[1]] + mesh.positions[t[2]]) / 3.0;
     prims[i].id = i;
   }
-  impl_->nodes.reserve(2 * static_cast<std::size_t>(n) / Impl::kLeafSize + 1);
+  const std::uint32_t node_count = impl_->subtree_nodes(n);
+  impl_->nodes.resize(node_count);
+  impl_->parent.assign(node_count, 0);
   impl_->leaf_of_slot.resize(n);
-  impl_->build(prims, 0, n);
+  if (threads == 1 || n < Impl::kConcurrentBuild) {
+    impl_->build(prims, 0, n, 0, false);
+  } else {
+    tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
+    arena.execute([&] { impl_->build(prims, 0, n, 0, true); });
+  }
   std::vector<std::uint32_t> order(n);
   for (std::uint32_t i = 0; i < n; ++i) order[i] = prims[i].id;
   impl_->tris.reserve(n);

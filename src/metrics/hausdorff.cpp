@@ -288,8 +288,8 @@ DistanceStats surface_distance(const TriangleMesh& mesh, const TriangleMesh& ref
     std::unique_ptr<TriangleBvh> reference_bvh;
     tbb::parallel_invoke([&] { mesh_plan = plan_samples(mesh, budget, options.seed); },
                          [&] { reference_plan = plan_samples(reference, budget, options.seed + 1); },
-                         [&] { mesh_bvh = std::make_unique<TriangleBvh>(mesh); },
-                         [&] { reference_bvh = std::make_unique<TriangleBvh>(reference); });
+                         [&] { mesh_bvh = std::make_unique<TriangleBvh>(mesh, threads); },
+                         [&] { reference_bvh = std::make_unique<TriangleBvh>(reference, threads); });
     stats.forward_samples = mesh_plan.total;
     stats.backward_samples = reference_plan.total;
 

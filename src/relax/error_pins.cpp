@@ -41,7 +41,7 @@ PinStats pin_far_points(EvolvingMesh& e, const ReferenceMesh& r, const std::vect
     face_of_triangle.push_back(f);
   }
   if (current.faces.empty()) return stats;
-  const TriangleBvh bvh(current);
+  const TriangleBvh bvh(current, pool.size());
 
   auto mean_edge = [&](const Triangle& t) {
     const Vec3 &a = e.positions[t[0]], &b = e.positions[t[1]], &c = e.positions[t[2]];

@@ -130,6 +130,28 @@ TEST(TriangleBvh, ClosestMatchesBruteForceOnRandomSoups) {
   }
 }
 
+TEST(TriangleBvh, ConcurrentBuildGivesTheSameTree) {
+  // Large enough for the subtrees to be built concurrently: every answer, including which of
+  // equally near faces is reported and the hinted walk, is the serial build's.
+  Rng rng(17);
+  const TriangleMesh m = test::random_soup(rng, 20000, 0.02);
+  const TriangleBvh serial(m, 1);
+  for (const int threads : {2, 0}) {
+    const TriangleBvh concurrent(m, threads);
+    ASSERT_EQ(concurrent.num_triangles(), serial.num_triangles());
+    Index hint = 0;
+    for (int k = 0; k < 2000; ++k) {
+      const Vec3 p = test::random_point(rng, -0.5, 1.5);
+      const TriangleBvh::Hit a = serial.closest(p, hint);
+      const TriangleBvh::Hit b = concurrent.closest(p, hint);
+      EXPECT_EQ(a.face, b.face);
+      EXPECT_EQ(a.distance, b.distance);
+      EXPECT_EQ(a.point, b.point);
+      hint = a.face;
+    }
+  }
+}
+
 TEST(TriangleBvh, SphereDistances) {
   const double r = 2.0;
   const TriangleMesh sphere = test::icosphere(r, 4);
