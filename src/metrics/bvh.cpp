@@ -183,19 +183,17 @@ struct TriangleBvh::Impl {
   // subtrees can be built concurrently and the tree is the same for any thread count.
   void build(std::vector<Prim>& prims, std::uint32_t begin, std::uint32_t end, std::uint32_t index,
              bool concurrent) {
-    Box box;
-    Box centroid_box;
-    for (std::uint32_t i = begin; i < end; ++i) {
-      box.extend(prims[i].box);
-      centroid_box.extend(prims[i].centroid);
-    }
-    nodes[index].set_box(box);
     if (end - begin <= kLeafSize) {
+      Box box;
+      for (std::uint32_t i = begin; i < end; ++i) box.extend(prims[i].box);
+      nodes[index].set_box(box);
       nodes[index].first = begin;
       nodes[index].count = end - begin;
       for (std::uint32_t i = begin; i < end; ++i) leaf_of_slot[i] = index;
       return;
     }
+    Box centroid_box;
+    for (std::uint32_t i = begin; i < end; ++i) centroid_box.extend(prims[i].centroid);
     const Vec3 extent = centroid_box.hi - centroid_box.lo;
     const int axis = extent.x >= extent.y && extent.x >= extent.z ? 0 : (extent.y >= extent.z ? 1 : 2);
     const std::uint32_t mid = begin + (end - begin) / 2;
@@ -215,6 +213,12 @@ struct TriangleBvh::Impl {
     } else {
       build(prims, begin, mid, left, concurrent);
       build(prims, mid, end, right, concurrent);
+    }
+    // The union of the children's boxes: the same box as a scan of the triangles (min and max
+    // are exact), for a fraction of the work.
+    for (std::size_t c = 0; c < 3; ++c) {
+      nodes[index].lo[c] = std::min(nodes[left].lo[c], nodes[right].lo[c]);
+      nodes[index].hi[c] = std::max(nodes[left].hi[c], nodes[right].hi[c]);
     }
   }
   static constexpr std::uint32_t kConcurrentBuild = 4096;  // smaller subtrees are built serially
