@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <array>
+#include <stdexcept>
 
 #include "preprocess/density.h"
 #include "preprocess/preprocess.h"
@@ -37,29 +38,39 @@ std::vector<Index> reorder_for_locality(ReferenceMesh& reference, unsigned cache
   meshopt_optimizeVertexCacheFifo(optimized.data(), indices.data(), indices.size(), nv, cache_size);
 
   // meshoptimizer keeps each triangle's vertex cycle; recover which input face each output
-  // triangle is by matching its rotation-normalised triple.
-  struct Entry {
-    std::array<unsigned, 3> key;
-    Index face;
-  };
+  // triangle is by matching its rotation-normalised triple among the input faces that start at
+  // the same (smallest) vertex: a bucket of a few faces per vertex, filled by a counting sort.
   auto normalise = [](unsigned a, unsigned b, unsigned c) -> std::array<unsigned, 3> {
     if (a <= b && a <= c) return {a, b, c};
     if (b <= a && b <= c) return {b, c, a};
     return {c, a, b};
   };
-  std::vector<Entry> entries(nf);
-  for (std::size_t f = 0; f < nf; ++f)
-    entries[f] = {normalise(indices[3 * f], indices[3 * f + 1], indices[3 * f + 2]), static_cast<Index>(f)};
-  std::sort(entries.begin(), entries.end(), [](const Entry& x, const Entry& y) { return x.key < y.key; });
+  std::vector<std::array<unsigned, 3>> keys(nf);
+  std::vector<std::size_t> bucket(nv + 1, 0);
+  for (std::size_t f = 0; f < nf; ++f) {
+    keys[f] = normalise(indices[3 * f], indices[3 * f + 1], indices[3 * f + 2]);
+    ++bucket[keys[f][0] + std::size_t{1}];
+  }
+  for (std::size_t v = 0; v < nv; ++v) bucket[v + 1] += bucket[v];
+  std::vector<Index> faces_by_vertex(nf);
+  {
+    std::vector<std::size_t> fill(bucket.begin(), bucket.end() - 1);
+    for (std::size_t f = 0; f < nf; ++f) faces_by_vertex[fill[keys[f][0]]++] = static_cast<Index>(f);
+  }
   std::vector<std::uint8_t> taken(nf, 0);
   std::vector<Index> face_order(nf);
   for (std::size_t k = 0; k < nf; ++k) {
     const auto key = normalise(optimized[3 * k], optimized[3 * k + 1], optimized[3 * k + 2]);
-    auto it = std::lower_bound(entries.begin(), entries.end(), key,
-                               [](const Entry& e, const std::array<unsigned, 3>& x) { return e.key < x; });
-    while (taken[it->face]) ++it;  // validated input has no duplicates; be safe anyway
-    taken[it->face] = 1;
-    face_order[k] = it->face;
+    // The first untaken input face with this triple (validated input has no duplicates).
+    std::size_t i = bucket[key[0]];
+    while (i < bucket[key[0] + std::size_t{1}] &&
+           (taken[faces_by_vertex[i]] || keys[faces_by_vertex[i]] != key))
+      ++i;
+    if (i == bucket[key[0] + std::size_t{1}])
+      throw std::logic_error("reorder_for_locality: the triangle order is not a permutation of the faces");
+    const Index f = faces_by_vertex[i];
+    taken[f] = 1;
+    face_order[k] = f;
   }
 
   const std::vector<Index> vertex_order = first_appearance(optimized, nv);
