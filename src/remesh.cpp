@@ -12,6 +12,7 @@
 #include "isoremesh/errors.h"
 #include "isoremesh/validate.h"
 #include "preprocess/density.h"
+#include "preprocess/feature_grading.h"
 #include "preprocess/preprocess.h"
 #include "relax/lloyd.h"
 #include "resample/nonuniform_sampling.h"
@@ -73,6 +74,9 @@ RemeshResult remesh(const TriangleMesh& input, const RemeshOptions& options) {
   preprocess_options.features.angle_deg = options.feature_angle_deg;
   preprocess_options.features.user_edges = options.feature_edges;
   preprocess_options.features.corner_angle_deg = options.corner_angle_deg;
+  // With a feature tolerance, kinks that no spacing can round within it become corners (samples).
+  if (options.feature_tolerance > 0.0 && options.corner_angle_deg < 0.0)
+    preprocess_options.features.corner_angle_deg = kToleranceKinkAngleDeg;
   preprocess_options.features.min_backbone_length = options.min_feature_length;
   preprocess_options.density = options.density;
   if (user_density) {
@@ -89,7 +93,14 @@ RemeshResult remesh(const TriangleMesh& input, const RemeshOptions& options) {
         slice_spacing_for_budget(area, options.target_vertices, options.slice_spacing);
   }
   SliceStats slice_stats;
-  const ReferenceMesh reference = preprocess(mesh, preprocess_options, options.input_name, &slice_stats);
+  ReferenceMesh reference = preprocess(mesh, preprocess_options, options.input_name, &slice_stats);
+  if (options.feature_tolerance > 0.0) {
+    FeatureGradingOptions grading;
+    grading.target_vertices = options.target_vertices;
+    grading.tolerance = options.feature_tolerance * reference.bbox_diagonal;
+    grading.max_turn_deg = kToleranceKinkAngleDeg;
+    grade_density_at_features(reference, grading);
+  }
   if (options.slice) {
     // The density statistics stay over the input's vertices, not the interpolated cut points.
     std::vector<double> input_density;

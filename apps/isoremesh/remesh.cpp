@@ -180,8 +180,10 @@ Command add_remesh_command(CLI::App& parent) {
       ->check(CLI::NonNegativeNumber);
   app->add_option(
          "--feature-tolerance", args->feature_tolerance,
-         "Sample feature lines more densely where they bend, so that they deviate from the input's by at "
-         "most this fraction of the bounding-box diagonal (0: uniform spacing as in the paper)")
+         "Sample feature lines more densely where they bend (tight arcs, small holes), so that they deviate "
+         "from the input's by at most this fraction of the bounding-box diagonal, with the surface next to "
+         "them refined to match and graded out; turns of more than 60 degrees become corners unless "
+         "--corner-angle is given (0: uniform spacing as in the paper; 0.0008 meets 1e-3 on fandisk)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   app->add_option(

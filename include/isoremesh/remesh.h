@@ -34,6 +34,10 @@ enum class FeatureRelaxation {
   surface,  //!< along the polyline by the tangential part of their surface Voronoi cell's centroid
 };
 
+//! With RemeshOptions::feature_tolerance, feature lines turning by more than this (degrees) at a
+//! vertex get a corner there unless corner_angle_deg is given.
+inline constexpr double kToleranceKinkAngleDeg = 60.0;
+
 struct RemeshOptions {
   std::size_t target_vertices = 0;  //!< N, the exact vertex count of the result (required)
   int iterations = 100;             //!< Lloyd iterations (paper: 100)
@@ -52,10 +56,14 @@ struct RemeshOptions {
   //! Crease lines shorter than this fraction of the bounding-box diagonal are ignored (scan
   //! noise makes many tiny ones); 0 keeps all.
   double min_feature_length = 0.0;
-  //! Feature lines are sampled more densely where they bend, so that the output's feature chain
-  //! stays within this fraction of the bounding-box diagonal of the input's (0: uniform spacing
-  //! along features, as in the paper). Off by default: without a matching surface density the
-  //! extra feature samples make poor triangles next to them.
+  //! Feature lines are sampled more densely where they bend (tight arcs, small holes), so that
+  //! the output's feature chain stays within this fraction of the bounding-box diagonal of the
+  //! input's; the density of the surface next to them is raised to match, fading out with a
+  //! bounded gradation (the triangles there stay well shaped). Feature vertices turning by more
+  //! than kToleranceKinkAngleDeg become corners unless corner_angle_deg is set (no spacing rounds
+  //! a kink within a tolerance). 0: uniform spacing along features, as in the paper. Off by
+  //! default: it costs triangle quality where features lie closer than the edge length (README,
+  //! "Feature tolerance").
   double feature_tolerance = 0.0;
   RelocationMethod relocation = RelocationMethod::trace;  //!< see RelocationMethod
   //! Whether and how feature vertices move along their input feature line (they always stay

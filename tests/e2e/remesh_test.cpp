@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "isoremesh/errors.h"
+#include "isoremesh/features.h"
 #include "isoremesh/metrics.h"
 #include "isoremesh/shapes.h"
 
@@ -70,6 +71,45 @@ TEST(Remesh, CubeWithFeatures) {
   for (const Vec3& p : r.mesh.positions)
     if (std::abs(p.x) == 1.0 && std::abs(p.y) == 1.0 && std::abs(p.z) == 1.0) ++corners;
   EXPECT_EQ(corners, 8u);
+}
+
+// A plate with a round hole and a square outline (boundaries are features): the feature
+// tolerance samples the hole's rim more densely, with the plate around it graded to match, and
+// makes the outline's 90° turns corners, kept exactly.
+TEST(Remesh, FeatureToleranceFollowsACurvedLineAndKeepsKinks) {
+  const TriangleMesh input = shapes::plane_with_hole(1.0, 0.25, 32);
+  const FeatureSkeletonInfo lines = extract_feature_skeleton(input, {});
+  auto feature_distance = [&](const RemeshResult& r) {
+    return feature_edge_distance(input, lines.edges, r.mesh, r.feature_edges);
+  };
+  RemeshOptions options;
+  const RemeshResult plain = check_run(input, 300, {50.0, 25.0}, options);
+  options.feature_tolerance = 5e-4;
+  const RemeshResult graded = check_run(input, 300, {50.0, 25.0}, options);
+  EXPECT_LT(feature_distance(graded), 0.5 * feature_distance(plain));
+  for (const Vec3& corner :
+       {Vec3{-0.5, -0.5, 0}, Vec3{0.5, -0.5, 0}, Vec3{0.5, 0.5, 0}, Vec3{-0.5, 0.5, 0}}) {
+    bool found = false;
+    for (const Vec3& p : graded.mesh.positions) found = found || p == corner;
+    EXPECT_TRUE(found) << corner.x << " " << corner.y;
+  }
+  // More vertices on the rim than without the tolerance.
+  auto on_rim = [](const RemeshResult& r) {
+    std::size_t n = 0;  // feature edges of the hole (the outline is farther out)
+    for (const auto& [a, b] : r.feature_edges) {
+      const Vec3& p = r.mesh.positions[a];
+      n += std::hypot(p.x, p.y) < 0.3 ? 1 : 0;
+    }
+    return n;
+  };
+  EXPECT_GT(on_rim(graded), on_rim(plain));
+  options.target_vertices = 300;
+  options.threads = 1;
+  const RemeshResult one = remesh(input, options);
+  options.threads = 2;
+  const RemeshResult two = remesh(input, options);
+  EXPECT_EQ(one.mesh.positions, two.mesh.positions);
+  EXPECT_EQ(one.mesh.faces, two.mesh.faces);
 }
 
 TEST(Remesh, SlicedCadCylinderWithFeatures) {

@@ -1,0 +1,196 @@
+// Feature grading: allowed spacing per feature vertex by bisection on the chord distance, then a
+// multi-source Dijkstra over R's edges for the graded sizing field min_v(s_v + g·dist(u, v)).
+#include "preprocess/feature_grading.h"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <numbers>
+#include <queue>
+#include <utility>
+#include <vector>
+
+namespace isoremesh {
+
+namespace {
+
+// A backbone as a polyline with arc lengths; windows never reach past its ends or past a kink.
+struct Polyline {
+  std::vector<Vec3> points;    // open: the vertices; closed: the vertices and the first again
+  std::vector<double> length;  // arc length at each point
+  bool closed = false;
+
+  [[nodiscard]] double total() const { return length.back(); }
+  [[nodiscard]] Vec3 at(double s) const {
+    const auto upper = std::upper_bound(length.begin(), length.end(), s);
+    std::size_t k = upper == length.begin() ? 0 : static_cast<std::size_t>(upper - length.begin()) - 1;
+    k = std::min(k, points.size() - 2);
+    const double len = length[k + 1] - length[k];
+    const double t = len > 0.0 ? std::clamp((s - length[k]) / len, 0.0, 1.0) : 0.0;
+    return (1.0 - t) * points[k] + t * points[k + 1];
+  }
+};
+
+double point_segment_distance(const Vec3& p, const Vec3& a, const Vec3& b) {
+  const Vec3 ab = b - a;
+  const double l2 = squared_norm(ab);
+  const double t = l2 > 0.0 ? std::clamp(dot(p - a, ab) / l2, 0.0, 1.0) : 0.0;
+  return distance(p, a + t * ab);
+}
+
+double turn_angle(const Vec3& a, const Vec3& v, const Vec3& b) {
+  const Vec3 in = v - a, out = b - v;
+  return std::atan2(norm(cross(in, out)), dot(in, out));
+}
+
+}  // namespace
+
+FeatureGradingStats grade_density_at_features(ReferenceMesh& r, const FeatureGradingOptions& options) {
+  FeatureGradingStats stats;
+  const FeatureSkeleton& skeleton = r.skeleton;
+  if (!(options.tolerance > 0.0) || options.target_vertices == 0 || skeleton.backbones.empty()) return stats;
+  const Index nv = r.num_vertices();
+  const double max_turn = options.max_turn_deg * std::numbers::pi / 180.0;
+  const double min_ratio = 1.0 / std::max(1.0, options.max_refinement);
+  const std::vector<double> base = r.density;
+  auto mass_of = [&](const std::vector<double>& d) {
+    double m = 0.0;
+    for (Index f = 0; f < r.num_faces(); ++f) {
+      const Triangle& t = r.faces[f];
+      m += r.face_areas[f] * (d[t[0]] + d[t[1]] + d[t[2]]) / 3.0;
+    }
+    return m;
+  };
+  const double n = static_cast<double>(options.target_vertices);
+  auto spacing = [&](double mass, double d) { return std::sqrt(2.0 * mass / (std::numbers::sqrt3 * n * d)); };
+
+  // Per backbone vertex: the relative spacing (allowed / budget spacing) in (0, 1] that keeps the
+  // symmetric chord across it within the tolerance, found by bisection. Windows stop at the ends
+  // of open backbones (corners are samples) and at kinks (turns above max_turn).
+  struct Source {
+    Index vertex;
+    double ratio;
+  };
+  std::vector<Source> sources;
+  const double mass0 = mass_of(base);
+  for (const Backbone& bb : skeleton.backbones) {
+    const std::size_t m = bb.vertices.size();
+    if (m < 3) continue;
+    Polyline line;
+    line.closed = bb.closed;
+    for (Index v : bb.vertices) line.points.push_back(r.positions[v]);
+    if (bb.closed) line.points.push_back(r.positions[bb.vertices.front()]);
+    line.length.assign(line.points.size(), 0.0);
+    for (std::size_t k = 1; k < line.points.size(); ++k)
+      line.length[k] = line.length[k - 1] + distance(line.points[k - 1], line.points[k]);
+    if (!(line.total() > 0.0)) continue;
+    // Kinks split the windows: their arc positions, ascending (closed lines wrap around).
+    std::vector<double> barriers;
+    std::vector<std::uint8_t> kink(m, 0);
+    for (std::size_t k = 0; k < m; ++k) {
+      if (!bb.closed && (k == 0 || k + 1 == m)) continue;
+      const Vec3& a = r.positions[bb.vertices[(k + m - 1) % m]];
+      const Vec3& b = r.positions[bb.vertices[(k + 1) % m]];
+      if (turn_angle(a, r.positions[bb.vertices[k]], b) > max_turn) {
+        kink[k] = 1;
+        barriers.push_back(line.length[k]);
+      }
+    }
+    for (std::size_t k = 0; k < m; ++k) {
+      if ((!bb.closed && (k == 0 || k + 1 == m)) || kink[k]) continue;
+      const Index v = bb.vertices[k];
+      const double s = line.length[k];
+      // The window [s - lo, s + hi] allowed around s.
+      double lo = bb.closed ? 0.5 * line.total() : s, hi = bb.closed ? 0.5 * line.total() : line.total() - s;
+      for (double x : barriers) {
+        for (double shift : {-line.total(), 0.0, line.total()}) {
+          if (!bb.closed && shift != 0.0) continue;
+          const double d = x + shift - s;
+          if (d > 0.0) hi = std::min(hi, d);
+          if (d < 0.0) lo = std::min(lo, -d);
+        }
+      }
+      auto chord_error = [&](double w) {
+        auto wrap = [&](double x) {
+          if (!bb.closed) return std::clamp(x, 0.0, line.total());
+          x = std::fmod(x, line.total());
+          return x < 0.0 ? x + line.total() : x;
+        };
+        const Vec3 a = line.at(wrap(s - std::min(0.5 * w, lo)));
+        const Vec3 b = line.at(wrap(s + std::min(0.5 * w, hi)));
+        return point_segment_distance(r.positions[v], a, b);
+      };
+      const double h = spacing(mass0, base[v]);
+      if (chord_error(h) <= options.tolerance) continue;
+      double good = min_ratio, bad = 1.0;
+      if (chord_error(min_ratio * h) <= options.tolerance) {
+        for (int it = 0; it < 30; ++it) {
+          const double mid = 0.5 * (good + bad);
+          (chord_error(mid * h) <= options.tolerance ? good : bad) = mid;
+        }
+      }
+      sources.push_back({v, good});
+    }
+  }
+  if (sources.empty()) return stats;
+  stats.sources = sources.size();
+
+  // Undirected edges of R per vertex (CSR; interior edges appear twice, which is harmless).
+  std::vector<Index> offset(nv + 1, 0);
+  for (const Triangle& t : r.faces)
+    for (Index v : t) offset[v + 1] += 2;
+  for (Index v = 0; v < nv; ++v) offset[v + 1] += offset[v];
+  std::vector<Index> neighbour(offset[nv]);
+  {
+    std::vector<Index> fill(offset.begin(), offset.end() - 1);
+    for (const Triangle& t : r.faces)
+      for (std::size_t i = 0; i < 3; ++i) {
+        neighbour[fill[t[i]]++] = t[(i + 1) % 3];
+        neighbour[fill[t[i]]++] = t[(i + 2) % 3];
+      }
+  }
+
+  // The graded sizing field min over sources of (allowed spacing + gradation · distance), where
+  // it is below the budget spacing. The budget stays N: raising the density somewhere makes the
+  // rest a little coarser, so the field gives the shape of the density, not absolute spacings.
+  std::vector<double> size(nv, std::numeric_limits<double>::infinity());
+  double h_max = 0.0;
+  for (Index v = 0; v < nv; ++v) h_max = std::max(h_max, spacing(mass0, base[v]));
+  using Entry = std::pair<double, Index>;
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<>> queue;
+  for (const Source& src : sources) {
+    const double s0 = src.ratio * spacing(mass0, base[src.vertex]);
+    if (s0 < size[src.vertex]) {
+      size[src.vertex] = s0;
+      queue.push({s0, src.vertex});
+    }
+  }
+  while (!queue.empty()) {
+    const auto [key, u] = queue.top();
+    queue.pop();
+    if (key > size[u] || key >= h_max) continue;
+    for (Index k = offset[u]; k < offset[u + 1]; ++k) {
+      const Index w = neighbour[k];
+      const double candidate = key + options.gradation * distance(r.positions[u], r.positions[w]);
+      if (candidate < size[w]) {
+        size[w] = candidate;
+        queue.push({candidate, w});
+      }
+    }
+  }
+  std::vector<double> graded = base;
+  const double cap = 1.0 / (min_ratio * min_ratio);
+  for (Index v = 0; v < nv; ++v) {
+    const double h = spacing(mass0, base[v]);
+    if (!(size[v] < h)) continue;
+    const double factor = std::min(cap, (h / size[v]) * (h / size[v]));
+    graded[v] = base[v] * factor;
+    ++stats.graded_vertices;
+    stats.max_factor = std::max(stats.max_factor, factor);
+  }
+  r.density = std::move(graded);
+  return stats;
+}
+
+}  // namespace isoremesh

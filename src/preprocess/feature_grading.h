@@ -1,0 +1,37 @@
+// Feature grading [R, beyond the paper]: where a feature line bends so much that the sample
+// spacing of the budget would cut it by more than a tolerance (a tight arc, a small hole), the
+// density is raised so that the spacing there follows the line, and the raise fades into the
+// surface with a bounded gradation, so that the surface samples next to the line match the
+// finer feature samples (the triangles there stay well shaped).
+#pragma once
+
+#include <cstddef>
+
+#include "mesh/reference_mesh.h"
+
+namespace isoremesh {
+
+struct FeatureGradingOptions {
+  std::size_t target_vertices = 0;  //!< N of the remesh (sets the spacing of the density)
+  double tolerance = 0.0;           //!< largest allowed chord distance (absolute length); <= 0: off
+  //! Growth of the allowed spacing per unit of distance from the line (a Lipschitz bound on the
+  //! sizing field): 0.3 lets the spacing grow by 30% of the distance walked.
+  double gradation = 0.3;
+  //! The spacing is refined by at most this factor (the density by its square).
+  double max_refinement = 4.0;
+  //! Vertices whose line turns by more than this (degrees) are kinks, not curvature: they are
+  //! left out (refining cannot round a kink; make it a corner to keep it).
+  double max_turn_deg = 60.0;
+};
+
+struct FeatureGradingStats {
+  std::size_t sources = 0;          //!< feature vertices whose spacing had to be refined
+  std::size_t graded_vertices = 0;  //!< R vertices whose density was raised
+  double max_factor = 1.0;          //!< the largest density factor applied
+};
+
+//! Spacing of `n` samples with density d(v) over R: sqrt(2 M / (√3 n d(v))), M = ∫ d dA.
+//! Raises R.density in place (multiplies it by a factor >= 1); R.skeleton must be built.
+FeatureGradingStats grade_density_at_features(ReferenceMesh& r, const FeatureGradingOptions& options);
+
+}  // namespace isoremesh
