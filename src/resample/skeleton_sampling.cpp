@@ -76,6 +76,11 @@ SkeletonSampling sample_skeleton(const ReferenceMesh& R, const ComponentBudget& 
     }
   }
 
+  // With refinement, the refined mass of a component may ask for more samples than its share:
+  // then the spacing is widened evenly over all its backbones (not first come, first served).
+  std::vector<double> refined_mass(nc, 0.0);
+  for (std::size_t b = 0; b < skeleton.backbones.size(); ++b) refined_mass[component[b]] += backbone_mass[b];
+
   std::vector<EdgeSampleList> samples;
   std::vector<double> carry(nc, 0.0);
   std::vector<std::uint8_t> kept(R.num_vertices(), 0);
@@ -88,7 +93,9 @@ SkeletonSampling sample_skeleton(const ReferenceMesh& R, const ComponentBudget& 
         options.chord_tolerance > 0.0 ? budget.samples[c] / 2 : budget.feature_samples[c];
     const std::size_t available = share > out.placed[c] ? share - out.placed[c] : 0;
     const double gaps = static_cast<double>(open[c] + budget.feature_samples[c]);
-    const double spacing_global = gaps > 0.0 ? mass[c] / gaps : 0.0;  // R_f^{-1}
+    double spacing_global = gaps > 0.0 ? mass[c] / gaps : 0.0;  // R_f^{-1}
+    if (options.chord_tolerance > 0.0 && spacing_global > 0.0)
+      spacing_global = std::max(spacing_global, refined_mass[c] / static_cast<double>(share + open[c]));
     const double m = backbone_mass[b] + carry[c];
     long n = 0;
     if (spacing_global > 0.0) n = std::lround(bb.closed ? m / spacing_global : m / spacing_global - 1.0);
