@@ -44,6 +44,16 @@ HalfedgeMesh::HalfedgeMesh(Index num_vertices, const std::vector<Triangle>& face
   }
   const std::vector<Directed> directed =
       sort_by_edge_key(unsorted, num_vertices, [](const Directed& d) { return d.key; });
+  {
+    std::size_t edges = 0;
+    for (std::size_t k = 0; k < directed.size(); ++k)
+      edges += k == 0 || directed[k].key != directed[k - 1].key;
+    halfedge_vertex_.reserve(2 * edges);
+    halfedge_next_.reserve(2 * edges);
+    halfedge_prev_.reserve(2 * edges);
+    halfedge_face_.reserve(2 * edges);
+    edge_feature_.reserve(edges);
+  }
   std::vector<Index> face_edge_halfedge(3 * nf);  // half-edge of local edge i of face f
   auto local_index = [&](const Directed& d) {
     const Triangle& t = faces[d.face];
