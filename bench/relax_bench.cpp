@@ -3,7 +3,8 @@
 // options, and reports quality, CPU time and a fingerprint of the result (to compare thread counts).
 // Usage: bench_relax_bench MESH -n N [--threads T] [--iterations K] [--repeat R]
 //        [--set key=value]... [--features DEG] [--seed S] [--hausdorff] [--out FILE] [--worst K] [--steps]
-// --set keys: omega, ordering (jacobi|colored), fallback (0|1), exponent, flips (0|1), sliver, polish, pin.
+// --set keys: omega, ordering (jacobi|colored), fallback (0|1), exponent, flips (0|1), sliver, polish, pin,
+// snap, snap_angle, snap_move_angle, snap_polish, snap_gain.
 #include <fmt/format.h>
 #include <time.h>
 
@@ -67,6 +68,22 @@ bool set_option(RelaxOptions& o, const std::string& kv) {
     o.polish_below_deg = std::stod(value);
   } else if (key == "pin") {
     o.pin_far_ratio = std::stod(value);
+  } else if (key == "pin_tether") {
+    o.pin_tether = std::stod(value);
+  } else if (key == "pin_angle") {
+    o.pin_min_angle_deg = std::stod(value);
+  } else if (key == "snap") {
+    o.snap_far_ratio = std::stod(value);
+  } else if (key == "snap_angle") {
+    o.snap_min_angle_deg = std::stod(value);
+  } else if (key == "snap_gain") {
+    o.snap_gain = std::stod(value);
+  } else if (key == "snap_polish") {
+    o.snap_polish_deg = std::stod(value);
+  } else if (key == "snap_share") {
+    o.snap_max_share = std::stod(value);
+  } else if (key == "snap_move_angle") {
+    o.snap_move_angle_deg = std::stod(value);
   } else if (key == "fallback") {
     o.ring_centroid_fallback = value != "0";
   } else if (key == "flips") {
@@ -248,13 +265,13 @@ int main(int argc, char** argv) {
           "threads {}: relax wall {:.4f} s (min {:.4f})  cpu {:.4f} s  lloyd {:.4f} flips {:.4f}  | avg min "
           "{:.3f}  "
           "min {:.2f}  max {:.2f}  <30 {:.3f}%  val6 {:.1f}%  | moves {} skipped {} folds {} flips {} "
-          "polished {} step {:.2e}  "
+          "polished {} pinned {} snapped {} step {:.2e}  "
           "| {:016x}{}\n",
           threads, wall[wall.size() / 2], wall.front(), cpu[cpu.size() / 2], stats.seconds_lloyd,
           stats.seconds_flips, angles.avg_min_angle_deg, angles.min_angle_deg, angles.max_angle_deg,
           100.0 * angles.share_min_below_30, 100.0 * angles.share_valence_6, stats.moves, stats.skipped,
-          stats.rejected_folds, stats.flips, stats.polished, stats.mean_step_over_edge, print,
-          print == first_print ? "" : "  DIFFERS");
+          stats.rejected_folds, stats.flips, stats.polished, stats.pinned, stats.snapped,
+          stats.mean_step_over_edge, print, print == first_print ? "" : "  DIFFERS");
       if (worst > 0) {
         std::vector<std::pair<double, Index>> mins;
         for (Index f = 0; f < mesh.faces.size(); ++f) {

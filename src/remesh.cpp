@@ -51,6 +51,10 @@ RemeshResult remesh(const TriangleMesh& input, const RemeshOptions& options) {
     throw InvalidOptions("the slicing grid spacing must be positive");
   if (!(options.pin_far_ratio >= 0.0) || !std::isfinite(options.pin_far_ratio))
     throw InvalidOptions("the error pin ratio must be finite and non-negative");
+  if (!(options.snap_far_ratio >= 0.0) || !std::isfinite(options.snap_far_ratio))
+    throw InvalidOptions("the error snap ratio must be finite and non-negative");
+  if (!(options.snap_min_angle_deg >= 0.0 && options.snap_min_angle_deg < 60.0))
+    throw InvalidOptions("the error snap angle must lie in [0, 60) degrees");
   RemeshResult result;
   StageClock clock(result.timings);
 
@@ -156,6 +160,8 @@ RemeshResult remesh(const TriangleMesh& input, const RemeshOptions& options) {
       break;
   }
   relax_options.pin_far_ratio = options.pin_far_ratio;
+  relax_options.snap_far_ratio = options.snap_far_ratio;
+  relax_options.snap_min_angle_deg = options.snap_min_angle_deg;
   if (options.progress) {
     relax_options.progress = [&](int iteration, int total) {
       return options.progress("relax", total > 0 ? static_cast<double>(iteration) / total : 1.0);
@@ -168,6 +174,7 @@ RemeshResult remesh(const TriangleMesh& input, const RemeshOptions& options) {
   result.relax.moves = relax_stats.moves;
   result.relax.skipped = relax_stats.skipped;
   result.relax.pinned = relax_stats.pinned;
+  result.relax.snapped = relax_stats.snapped;
   result.relax.mean_step = relax_stats.mean_step_over_edge;
   result.relax.feature_movable = relax_stats.feature_movable;
   result.relax.feature_moves = relax_stats.feature_moves;

@@ -45,6 +45,8 @@ struct RemeshArgs {
   std::size_t patch_cache_mb = RemeshOptions{}.patch_cache_mb;
   double feature_tolerance = RemeshOptions{}.feature_tolerance;
   double pin_far = RemeshOptions{}.pin_far_ratio;
+  double snap_far = RemeshOptions{}.snap_far_ratio;
+  double snap_min_angle = RemeshOptions{}.snap_min_angle_deg;
   double min_feature_length = 0.0;
   double density_exponent = 2.0;
   bool slice = false;
@@ -86,6 +88,8 @@ int run_remesh(const RemeshArgs& args) {
                                                                       : FeatureRelaxation::frozen;
   options.feature_tolerance = args.feature_tolerance;
   options.pin_far_ratio = args.pin_far;
+  options.snap_far_ratio = args.snap_far;
+  options.snap_min_angle_deg = args.snap_min_angle;
   options.min_feature_length = args.min_feature_length;
   options.density_exponent = args.density_exponent;
   options.slice = args.slice;
@@ -243,6 +247,18 @@ Command add_remesh_command(CLI::App& parent) {
          "nearby vertex moved onto them, which then stays within a quarter edge length; 0 turns it off")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
+  app->add_option(
+         "--snap-far", args->snap_far,
+         "Error snap: after the last Lloyd iteration, input vertices still farther from the result than "
+         "R edge lengths (sharp rims and tips) get a nearby vertex moved exactly onto them, unless that "
+         "folds a triangle, takes other input vertices farther away, or leaves an angle below "
+         "--snap-min-angle after its neighbours are polished; 0 turns it off")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  app->add_option("--snap-min-angle", args->snap_min_angle,
+                  "Error snap: the smallest angle (degrees) the triangles at a snapped vertex must keep")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 59.9));
   app->add_option("--report", args->report, "Write a JSON report (timings, counts, quality) to this file");
   app->add_flag("--hausdorff", args->hausdorff,
                 "Also measure the two-sided Hausdorff distance to the input (Metro-style sampling)");

@@ -71,8 +71,11 @@ void print_summary(const RunSummary& s) {
              r.resample.surface_samples, r.resample.old_vertices_removed, r.resample.old_vertices_kept,
              r.resample.budget_removals, r.resample.flips);
   fmt::print(
-      "  relax    {} iterations, {} moves, {} refused, {} flips, {} pinned, last mean step {:.2e} edge\n",
-      r.relax.iterations, r.relax.moves, r.relax.skipped, r.relax.flips, r.relax.pinned, r.relax.mean_step);
+      "  relax    {} iterations, {} moves, {} refused, {} flips, {} pinned, {} snapped, last mean step "
+      "{:.2e} "
+      "edge\n",
+      r.relax.iterations, r.relax.moves, r.relax.skipped, r.relax.flips, r.relax.pinned, r.relax.snapped,
+      r.relax.mean_step);
   std::string phases;
   for (const auto& p : r.relax.phases)
     if (p.seconds > 0.0) phases += fmt::format("{} {:.3f}  ", p.stage, p.seconds);
@@ -171,6 +174,7 @@ void write_json_report(const std::string& path, const RunSummary& s) {
                 {"moves", r.relax.moves},
                 {"refused", r.relax.skipped},
                 {"pinned", r.relax.pinned},
+                {"snapped", r.relax.snapped},
                 {"flips", r.relax.flips},
                 {"last_mean_step_over_edge", r.relax.mean_step},
                 {"relocation", r.relax.relocation == RelocationMethod::patch ? "patch" : "trace"},

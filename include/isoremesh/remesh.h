@@ -77,6 +77,15 @@ struct RemeshOptions {
   //! angles of at least 15° and does not fold), which afterwards stays within a quarter edge
   //! length of it while the others relax around it. 0 turns it off.
   double pin_far_ratio = 0.5;
+  //! Error snap, after the last Lloyd iteration: farthest first, and for at most 0.5% of the
+  //! vertices, each input vertex farther from the result than this many edge lengths (of the
+  //! nearest triangle) gets a nearby vertex moved exactly onto it, if no triangle folds, no other input
+  //! vertex is taken farther away than 0.9 times its distance, and (after the neighbours are polished) every
+  //! triangle at the moved vertices keeps angles of at least snap_min_angle_deg; otherwise the move is
+  //! undone. Uniform relaxation rounds off sharp rims and tips (the horse's ears, Igea's base) by about half
+  //! an edge length. 0 turns it off.
+  double snap_far_ratio = 0.25;
+  double snap_min_angle_deg = 35.0;  //!< see snap_far_ratio; in [0, 60)
   //! Patch relocation: the cache memory (MiB) above which the 20% least recently used patches
   //! are evicted (paper: 256). With a shared cache the result can depend on the thread count.
   std::size_t patch_cache_mb = 256;
@@ -114,6 +123,7 @@ struct RelaxReport {
   std::size_t moves = 0;            //!< vertex moves over all iterations
   std::size_t skipped = 0;          //!< moves refused (no valid cell, or it would fold a triangle)
   std::size_t pinned = 0;           //!< vertices moved onto far input vertices and fixed (pin_far_ratio)
+  std::size_t snapped = 0;          //!< vertices moved onto far input vertices at the end (snap_far_ratio)
   double mean_step = 0.0;           //!< mean move of the last iteration, relative to the mean edge length
   std::size_t feature_movable = 0;  //!< feature vertices free to move along their line (not frozen)
   std::size_t feature_moves = 0;    //!< their moves over all iterations

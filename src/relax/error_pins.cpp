@@ -2,33 +2,37 @@
 #include "relax/error_pins.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <functional>
+#include <limits>
 #include <numbers>
 
 #include "isoremesh/metrics.h"
+#include "relax/triangle_guards.h"
 
 namespace isoremesh::relaxation {
 
 namespace {
 
 constexpr std::size_t kChunk = 1024;
-constexpr std::size_t kMaxTries = 6;  // nearest free vertices tried per candidate
+constexpr std::size_t kMaxTries = 6;   // nearest free vertices tried per candidate
+constexpr double kMaxTurnCos2 = 0.25;  // cos² 60°: a snap may turn a triangle by less than this
 
-// sin² of the smallest angle of the triangle (a, b, c); 0 for degenerate triangles.
-double min_angle_sin2(const Vec3& a, const Vec3& b, const Vec3& c) {
-  const double lab = squared_norm(b - a), lbc = squared_norm(c - b), lca = squared_norm(a - c);
-  const double longest = std::max({lab, lbc, lca});
-  const double middle = lab + lbc + lca - longest - std::min({lab, lbc, lca});
-  const double p = longest * middle;
-  return p > 0.0 ? squared_norm(cross(b - a, c - a)) / p : 0.0;
-}
+// The vertices of R off its boundary and feature lines that no triangle of the current mesh
+// covers within `ratio` times its mean edge length, farthest first (ties by index), each with
+// its distance, the nearest triangle (a face of the half-edge mesh) and that triangle's mean edge
+// length h.
+struct FarPoint {
+  double distance = 0.0;
+  Index vertex = kInvalidIndex;
+  Index face = kInvalidIndex;
+  double h = 0.0;
+};
 
-}  // namespace
-
-PinStats pin_far_points(EvolvingMesh& e, const ReferenceMesh& r, const std::vector<std::uint8_t>& free,
-                        std::vector<Vec3>& tether, std::vector<double>& tether_r2, double ratio,
-                        double tether_length, double min_angle_deg, WorkerPool& pool) {
-  PinStats stats;
+std::vector<FarPoint> far_points(const EvolvingMesh& e, const ReferenceMesh& r, double ratio,
+                                 WorkerPool& pool) {
+  std::vector<FarPoint> result;
   const HalfedgeMesh& m = e.mesh;
   // The current mesh as triangles, with the half-edge face of each.
   TriangleMesh current;
@@ -40,7 +44,7 @@ PinStats pin_far_points(EvolvingMesh& e, const ReferenceMesh& r, const std::vect
     current.faces.push_back({t[0], t[1], t[2]});
     face_of_triangle.push_back(f);
   }
-  if (current.faces.empty()) return stats;
+  if (current.faces.empty()) return result;
   const TriangleBvh bvh(current, pool.size());
 
   auto mean_edge = [&](const Triangle& t) {
@@ -104,13 +108,49 @@ PinStats pin_far_points(EvolvingMesh& e, const ReferenceMesh& r, const std::vect
     on_feature[t[static_cast<std::size_t>(edge_of(fe))]] = 1;
     on_feature[t[static_cast<std::size_t>((edge_of(fe) + 1) % 3)]] = 1;
   }
-  std::vector<std::pair<double, Index>> candidates;
   for (Index i = 0; i < nr; ++i)
-    if (nearest[i] != kInvalidIndex && !on_feature[i]) candidates.push_back({distance[i], i});
-  stats.candidates = candidates.size();
-  std::sort(candidates.begin(), candidates.end(), [](const auto& a, const auto& b) {
-    return a.first > b.first || (a.first == b.first && a.second < b.second);
+    if (nearest[i] != kInvalidIndex && !on_feature[i])
+      result.push_back({distance[i], i, face_of_triangle[nearest[i]], mean_edge(current.faces[nearest[i]])});
+  std::sort(result.begin(), result.end(), [](const FarPoint& a, const FarPoint& b) {
+    return a.distance > b.distance || (a.distance == b.distance && a.vertex < b.vertex);
   });
+  return result;
+}
+
+// The mean edge length of face f of the mesh.
+double mean_edge(const EvolvingMesh& e, Index f) {
+  const auto t = e.mesh.face_vertices(f);
+  const Vec3 &a = e.positions[t[0]], &b = e.positions[t[1]], &c = e.positions[t[2]];
+  return (norm(b - a) + norm(c - b) + norm(a - c)) / 3.0;
+}
+
+// The free vertices of face f and their neighbours, accepted by `keep`, nearest to p first.
+template <class Keep>
+void nearby_vertices(const EvolvingMesh& e, Index f, const Vec3& p, Keep&& keep, std::vector<Index>& near) {
+  const HalfedgeMesh& m = e.mesh;
+  near.clear();
+  for (Index v : m.face_vertices(f)) {
+    near.push_back(v);
+    m.for_each_outgoing(v, [&](Index hh) { near.push_back(m.to_vertex(hh)); });
+  }
+  std::sort(near.begin(), near.end());
+  near.erase(std::unique(near.begin(), near.end()), near.end());
+  near.erase(std::remove_if(near.begin(), near.end(), [&](Index v) { return !keep(v); }), near.end());
+  std::sort(near.begin(), near.end(), [&](Index a, Index b) {
+    const double da = squared_norm(e.positions[a] - p), db = squared_norm(e.positions[b] - p);
+    return da < db || (da == db && a < b);
+  });
+}
+
+}  // namespace
+
+PinStats pin_far_points(EvolvingMesh& e, const ReferenceMesh& r, const std::vector<std::uint8_t>& free,
+                        std::vector<Vec3>& tether, std::vector<double>& tether_r2, double ratio,
+                        double tether_length, double min_angle_deg, WorkerPool& pool) {
+  PinStats stats;
+  const HalfedgeMesh& m = e.mesh;
+  const std::vector<FarPoint> candidates = far_points(e, r, ratio, pool);
+  stats.candidates = candidates.size();
 
   const double floor_sin2 = std::pow(std::sin(min_angle_deg * std::numbers::pi / 180.0), 2);
   std::vector<Vec3> pins;  // positions pinned in this pass
@@ -118,28 +158,16 @@ PinStats pin_far_points(EvolvingMesh& e, const ReferenceMesh& r, const std::vect
   std::vector<Index> near;
   std::vector<Vec3> ring;
   std::vector<Index> ring_vertices;
-  for (const auto& [dist, i] : candidates) {
+  for (const FarPoint& c : candidates) {
+    const Index i = c.vertex;
     const Vec3& p = r.positions[i];
-    const Triangle& t = current.faces[nearest[i]];
-    const double h = mean_edge(t);
+    const double h = mean_edge(e, c.face);  // with the pins of this pass so far
     bool covered = false;
     for (std::size_t k = 0; k < pins.size() && !covered; ++k) covered = norm(pins[k] - p) < pin_radius[k];
     if (covered) continue;
-    // Free vertices of the nearest triangle and their neighbours, nearest first.
-    near.clear();
-    for (Index v : t) {
-      near.push_back(v);
-      m.for_each_outgoing(v, [&](Index hh) { near.push_back(m.to_vertex(hh)); });
-    }
-    std::sort(near.begin(), near.end());
-    near.erase(std::unique(near.begin(), near.end()), near.end());
-    near.erase(
-        std::remove_if(near.begin(), near.end(), [&](Index v) { return !free[v] || tether_r2[v] >= 0.0; }),
-        near.end());
-    std::sort(near.begin(), near.end(), [&](Index a, Index b) {
-      const double da = squared_norm(e.positions[a] - p), db = squared_norm(e.positions[b] - p);
-      return da < db || (da == db && a < b);
-    });
+    // Free, untethered vertices of the nearest triangle and their neighbours, nearest first.
+    nearby_vertices(
+        e, c.face, p, [&](Index v) { return free[v] && tether_r2[v] < 0.0; }, near);
     const SurfacePoint target = r.vertex_point(i);
     const Vec3 n_target = r.face_normals[target.face];
     // The nearest of the few nearest free vertices whose fan at p neither folds nor has an
@@ -174,6 +202,188 @@ PinStats pin_far_points(EvolvingMesh& e, const ReferenceMesh& r, const std::vect
     pins.push_back(p);
     pin_radius.push_back(h);
     ++stats.pinned;
+  }
+  return stats;
+}
+
+ErrorProbe::ErrorProbe(const ReferenceMesh& r)
+    : r_(r), face_stamp_(r.num_faces(), 0), vertex_stamp_(r.num_vertices(), 0) {}
+
+void ErrorProbe::gather(Index start_a, Index start_b, const Vec3& centre_a, double radius_a,
+                        const Vec3& centre_b, double radius_b) {
+  ++visit_;
+  region_.clear();
+  faces_.clear();
+  for (const Index f : {start_a, start_b})
+    if (face_stamp_[f] != visit_) {
+      face_stamp_[f] = visit_;
+      faces_.push_back(f);
+    }
+  const double ra2 = radius_a * radius_a, rb2 = radius_b * radius_b;
+  auto inside = [&](const Vec3& q) {
+    return squared_norm(q - centre_a) <= ra2 || squared_norm(q - centre_b) <= rb2;
+  };
+  for (std::size_t k = 0; k < faces_.size(); ++k) {
+    const Index f = faces_[k];
+    for (int j = 0; j < 3; ++j) {
+      const Index q = r_.faces[f][static_cast<std::size_t>(j)];
+      if (vertex_stamp_[q] != visit_) {
+        vertex_stamp_[q] = visit_;
+        if (inside(r_.positions[q])) region_.push_back(q);
+      }
+      const Index across = r_.across[face_edge(f, j)];
+      if (across == kInvalidIndex) continue;
+      const Index g = face_of(across);
+      if (face_stamp_[g] == visit_) continue;
+      const Triangle& t = r_.faces[g];
+      if (inside(r_.positions[t[0]]) || inside(r_.positions[t[1]]) || inside(r_.positions[t[2]])) {
+        face_stamp_[g] = visit_;
+        faces_.push_back(g);
+      }
+    }
+  }
+}
+
+double ErrorProbe::worst_increase(const EvolvingMesh& e, Index v, const Vec3& y, Index y_face) {
+  const HalfedgeMesh& m = e.mesh;
+  const Vec3 x = e.positions[v];
+  ring_.clear();
+  ring_positions_.clear();
+  m.for_each_outgoing(v, [&](Index h) {
+    ring_.push_back(m.to_vertex(h));
+    ring_positions_.push_back(e.positions[m.to_vertex(h)]);
+  });
+  const std::size_t n = ring_.size();
+  double reach_old = 0.0, reach_new = 0.0;
+  for (const Vec3& w : ring_positions_) {
+    reach_old = std::max(reach_old, squared_norm(w - x));
+    reach_new = std::max(reach_new, squared_norm(w - y));
+  }
+  gather(e.refs[v].face, y_face, x, std::sqrt(reach_old), y, std::sqrt(reach_new));
+  // The triangles around the fan: those at the ring vertices without v.
+  rest_.clear();
+  for (const Index u : ring_)
+    m.for_each_outgoing(u, [&](Index h) {
+      const Index f = m.face(h);
+      if (f == HalfedgeMesh::kInvalid) return;
+      const auto t = m.face_vertices(f);
+      if (t[0] != v && t[1] != v && t[2] != v) rest_.push_back(f);
+    });
+  std::sort(rest_.begin(), rest_.end());
+  rest_.erase(std::unique(rest_.begin(), rest_.end()), rest_.end());
+  auto distance2 = [](const Vec3& q, const Vec3& a, const Vec3& b, const Vec3& c) {
+    return squared_norm(closest_point_on_triangle(q, a, b, c) - q);
+  };
+  double worst = 0.0;
+  for (const Index q : region_) {
+    const Vec3& z = r_.positions[q];
+    double d_old = std::numeric_limits<double>::infinity(), d_new = d_old;
+    for (std::size_t j = 0; j < n; ++j) {
+      const std::size_t jn = j + 1 < n ? j + 1 : 0;
+      d_old = std::min(d_old, distance2(z, x, ring_positions_[j], ring_positions_[jn]));
+      d_new = std::min(d_new, distance2(z, y, ring_positions_[j], ring_positions_[jn]));
+    }
+    if (!(d_new > d_old) || !(d_new > worst)) continue;
+    // Farther from the new fan; the triangles around decide whether from the mesh too.
+    double d_rest = std::numeric_limits<double>::infinity();
+    for (const Index f : rest_) {
+      const auto t = m.face_vertices(f);
+      d_rest = std::min(d_rest, distance2(z, e.positions[t[0]], e.positions[t[1]], e.positions[t[2]]));
+      if (d_rest <= d_old) break;
+    }
+    if (d_rest > d_old) worst = std::max(worst, std::min(d_new, d_rest));
+  }
+  return worst;
+}
+
+SnapStats snap_far_points(EvolvingMesh& e, const ReferenceMesh& r, const std::vector<std::uint8_t>& free,
+                          std::vector<std::uint8_t>& snapped, double ratio, std::size_t max_snaps,
+                          double min_angle_deg, double gain,
+                          const std::function<bool(Index, const SurfacePoint&, const Vec3&)>& settle,
+                          WorkerPool& pool) {
+  SnapStats stats;
+  const HalfedgeMesh& m = e.mesh;
+  const std::vector<FarPoint> candidates = far_points(e, r, ratio, pool);
+  stats.candidates = candidates.size();
+  if (candidates.empty()) return stats;
+
+  const double floor_sin2 = std::pow(std::sin(min_angle_deg * std::numbers::pi / 180.0), 2);
+  std::vector<Vec3> moved_to;  // the targets of this pass, each with its radius
+  std::vector<double> moved_radius;
+  std::vector<Index> near, ring;
+  std::vector<Vec3> ring_positions;
+  ErrorProbe probe(r);
+
+  for (const FarPoint& c : candidates) {
+    if (stats.snapped >= max_snaps) break;
+    const Index i = c.vertex;
+    const Vec3& p = r.positions[i];
+    bool covered = false;
+    for (std::size_t k = 0; k < moved_to.size() && !covered; ++k)
+      covered = squared_norm(moved_to[k] - p) < moved_radius[k] * moved_radius[k];
+    if (covered) continue;  // the mesh around it changed; the next pass looks again
+    // Not next to a snapped vertex: a triangle with two of them could not be repaired later.
+    auto eligible = [&](Index v) {
+      if (!free[v] || snapped[v]) return false;
+      bool lonely = true;
+      m.for_each_outgoing(v, [&](Index hh) { lonely = lonely && !snapped[m.to_vertex(hh)]; });
+      return lonely;
+    };
+    nearby_vertices(e, c.face, p, eligible, near);
+    const SurfacePoint target = r.vertex_point(i);
+    // At a sharp tip the faces around p disagree; its angle-weighted normal stands for them all.
+    const Vec3 n_target = r.vertex_normals.empty() ? r.face_normals[target.face] : r.vertex_normals[i];
+    Index best = kInvalidIndex;
+    for (std::size_t k = 0; k < near.size() && k < kMaxTries; ++k) {
+      const Index v = near[k];
+      ring.clear();
+      ring_positions.clear();
+      m.for_each_outgoing(v, [&](Index hh) {
+        ring.push_back(m.to_vertex(hh));
+        ring_positions.push_back(e.positions[m.to_vertex(hh)]);
+      });
+      const std::size_t n = ring.size();
+      const Vec3 x = e.positions[v];
+      const Vec3 n_x = r.face_normals[e.refs[v].face];
+      // No triangle of the fan may turn over, nor stop agreeing with R's normals if it did
+      // before (the relaxation's fold guard) unless it turns by less than 60° (at sharp tips
+      // the normals of R around disagree among themselves), nor get an angle below the floor.
+      bool ok = n >= 3;
+      for (std::size_t j = 0; j < n && ok; ++j) {
+        const std::size_t jn = j + 1 < n ? j + 1 : 0;
+        const Vec3& a = ring_positions[j];
+        const Vec3& b = ring_positions[jn];
+        const Vec3 ring_normals =
+            r.face_normals[e.refs[ring[j]].face] + r.face_normals[e.refs[ring[jn]].face];
+        const Vec3 n_new = cross(a - p, b - p), n_old = cross(a - x, b - x);
+        const double turn = dot(n_new, n_old);
+        ok = min_angle_sin2(p, a, b) >= floor_sin2 && turn > 0.0 &&
+             (agrees_with_reference(p, a, b, n_target + ring_normals) ||
+              !agrees_with_reference(x, a, b, n_x + ring_normals) ||
+              turn * turn > kMaxTurnCos2 * squared_norm(n_new) * squared_norm(n_old));
+      }
+      if (!ok) continue;
+      ++stats.tries;
+      // Every vertex of R around that the move takes farther from the mesh must stay within
+      // `gain` times the distance of p.
+      const double after = probe.worst_increase(e, v, p, target.face);
+      const double before = c.distance * c.distance;
+      if (!(after < gain * gain * before)) continue;
+      const SurfacePoint old_ref = e.refs[v];
+      e.refs[v] = target;
+      e.positions[v] = r.point(target);
+      if (settle && !settle(v, old_ref, x)) {
+        ++stats.undone;
+        continue;
+      }
+      best = v;
+      break;
+    }
+    if (best == kInvalidIndex) continue;
+    snapped[best] = 1;
+    moved_to.push_back(p);
+    moved_radius.push_back(c.h);
+    ++stats.snapped;
   }
   return stats;
 }

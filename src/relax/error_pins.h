@@ -10,6 +10,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "mesh/evolving_mesh.h"
@@ -39,5 +40,53 @@ PinStats pin_far_points(EvolvingMesh& mesh, const ReferenceMesh& reference,
                         const std::vector<std::uint8_t>& free, std::vector<Vec3>& tether,
                         std::vector<double>& tether_r2, double ratio, double tether_length,
                         double min_angle_deg, WorkerPool& pool);
+
+//! The error one vertex move causes around it. Over the vertices of R near the vertex's fan
+//! before and after the move (within the longest spoke of either fan, found by a walk over R
+//! from the faces under v and y), worst_increase() returns the largest squared distance to the
+//! fan and the triangles around it among those the move takes farther away; 0 if it takes none.
+//! Serial; keeps its scratch between calls.
+class ErrorProbe {
+ public:
+  explicit ErrorProbe(const ReferenceMesh& reference);
+  //! v moved to y, a point of R on its face y_face.
+  double worst_increase(const EvolvingMesh& mesh, Index v, const Vec3& y, Index y_face);
+
+ private:
+  void gather(Index start_a, Index start_b, const Vec3& centre_a, double radius_a, const Vec3& centre_b,
+              double radius_b);
+
+  const ReferenceMesh& r_;
+  std::vector<std::uint32_t> face_stamp_, vertex_stamp_;
+  std::uint32_t visit_ = 0;
+  std::vector<Index> faces_, region_, ring_, rest_;
+  std::vector<Vec3> ring_positions_;
+};
+
+struct SnapStats {
+  std::size_t candidates = 0;  //!< vertices of R farther than the limit from the mesh
+  std::size_t tries = 0;       //!< moves that passed the shape guard and had their error measured
+  std::size_t undone = 0;      //!< snaps undone by `settle`
+  std::size_t snapped = 0;     //!< vertices moved onto one of them
+};
+
+//! Error snap, one pass (after the last Lloyd iteration): the candidates are those of
+//! pin_far_points(); at most `max_snaps` are snapped, the farthest first (each snap costs some
+//! triangle quality, and only the largest errors matter for the Hausdorff distance). In order of decreasing
+//! distance, a candidate p not within h of a target of this pass gets the first of the (at most 6) nearest
+//! free vertices not yet snapped, among the nearest triangle's vertices and their neighbours, such that
+//!  - its fan at p neither folds against R's normals nor has an angle below `min_angle_deg`, and
+//!  - the largest distance from the vertices of R near its old and its new fan to the fan and
+//!    the triangles around it drops below `gain` times its value before the move.
+//! That vertex's surface point becomes p's and snapped[v] is set (one entry per mesh vertex).
+//! Positions are updated, connectivity is not. Deterministic for any thread count.
+//! With `settle`, each move is then handed to settle(v, old surface point, old position), which
+//! may move other vertices and returns whether to keep it; if not, it must have restored v and
+//! everything it moved, and the next vertex is tried.
+SnapStats snap_far_points(EvolvingMesh& mesh, const ReferenceMesh& reference,
+                          const std::vector<std::uint8_t>& free, std::vector<std::uint8_t>& snapped,
+                          double ratio, std::size_t max_snaps, double min_angle_deg, double gain,
+                          const std::function<bool(Index, const SurfacePoint&, const Vec3&)>& settle,
+                          WorkerPool& pool);
 
 }  // namespace isoremesh::relaxation

@@ -48,10 +48,10 @@ constexpr std::uint16_t kNoColor = 0xFFFF;
 constexpr int kPolishPasses = 4;
 constexpr int kPolishDirections = 8;
 
-// Error pins (relax/error_pins.h): a pinned vertex's fan must keep angles of at least this, and
-// the vertex may afterwards move up to this many edge lengths away from its pin.
-constexpr double kPinMinAngleDeg = 15.0;
-constexpr double kPinTether = 0.25;
+// Error snap passes after the last iteration (each followed by Delaunay flips). One: a second
+// pass changed nothing on the horse and Igea (seeds 1–5) and costs a BVH of the mesh.
+constexpr int kSnapPasses = 1;
+constexpr int kSnapPolishPasses = 4;
 
 // Whether error pins are placed before iteration `it` of `total`: at 10, 30, 50 and 70% of the
 // run. Early, because relaxation drifts vertices off thin tips steadily (the horse's ear tip
@@ -359,6 +359,21 @@ void validate(const EvolvingMesh& e, const ReferenceMesh& r, const RelaxOptions&
   if (!(o.over_relaxation > 0.0 && o.over_relaxation < 2.0))
     throw InvalidOptions(
         fmt::format("relax: over-relaxation must lie in (0, 2) (got {})", o.over_relaxation));
+  if (!(o.snap_far_ratio >= 0.0 && std::isfinite(o.snap_far_ratio)))
+    throw InvalidOptions(fmt::format("relax: snap ratio must be finite and >= 0 (got {})", o.snap_far_ratio));
+  if (!(o.snap_min_angle_deg >= 0.0 && o.snap_min_angle_deg < 60.0))
+    throw InvalidOptions(
+        fmt::format("relax: snap angle must lie in [0, 60) degrees (got {})", o.snap_min_angle_deg));
+  if (!(o.snap_move_angle_deg >= 0.0 && o.snap_move_angle_deg < 60.0))
+    throw InvalidOptions(
+        fmt::format("relax: snap move angle must lie in [0, 60) degrees (got {})", o.snap_move_angle_deg));
+  if (!(o.snap_polish_deg >= 0.0 && o.snap_polish_deg < 60.0))
+    throw InvalidOptions(
+        fmt::format("relax: snap polish angle must lie in [0, 60) degrees (got {})", o.snap_polish_deg));
+  if (!(o.snap_max_share >= 0.0 && o.snap_max_share <= 1.0))
+    throw InvalidOptions(fmt::format("relax: snap share must lie in [0, 1] (got {})", o.snap_max_share));
+  if (!(o.snap_gain > 0.0 && o.snap_gain <= 1.0))
+    throw InvalidOptions(fmt::format("relax: snap gain must lie in (0, 1] (got {})", o.snap_gain));
   const Index nv = e.mesh.vertices_size();
   if (e.refs.size() != nv || e.positions.size() != nv || e.flags.size() != nv)
     throw InvalidInput(
@@ -596,7 +611,7 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
   // Error pins: per vertex, the input point it is tethered to and the squared tether length.
   std::vector<Vec3> tether;
   std::vector<double> tether_r2;
-  if (options.pin_far_ratio > 0.0) {
+  if (options.pin_far_ratio > 0.0 || options.snap_far_ratio > 0.0) {
     tether.assign(nv, Vec3{});
     tether_r2.assign(nv, -1.0);
   }
@@ -654,13 +669,102 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
     feature_step.sliver_sin2 = kernel.sliver_sin2;
   }
 
+  // Error snap (relax/error_pins.h): after the last iteration, passes of snap_far_points. Each
+  // snap is settled: the neighbours of the snapped vertex whose fans have an angle below
+  // snap_polish_deg are polished (without new far points), and the snap is undone unless every
+  // triangle at the vertex and at the neighbours keeps snap_min_angle_deg. Snapped vertices
+  // stay where they are from then on (a zero tether).
+  std::vector<std::uint8_t> snapped;
+  auto run_snap = [&] {
+    snapped.assign(nv, 0);
+    const HalfedgeMesh& m = mesh.mesh;
+    relaxation::ErrorProbe probe(reference);
+    const double keep_sin2 = std::pow(std::sin(options.snap_min_angle_deg * std::numbers::pi / 180.0), 2);
+    const double polish_sin2 = std::pow(std::sin(options.snap_polish_deg * std::numbers::pi / 180.0), 2);
+    auto fan_min = [&](Index u) {
+      double worst = std::numeric_limits<double>::infinity();
+      m.for_each_outgoing(u, [&](Index h) {
+        worst = std::min(worst, min_angle_sin2(mesh.positions[u], mesh.positions[m.to_vertex(h)],
+                                               mesh.positions[m.to_vertex(m.next(h))]));
+      });
+      return worst;
+    };
+    struct Saved {
+      Index v;
+      SurfacePoint ref;
+      Vec3 position;
+    };
+    std::vector<Saved> saved;
+    std::vector<Index> ring;
+    auto move = [&](Index u, const SurfacePoint& ref, const Vec3& position) {
+      mesh.refs[u] = ref;
+      mesh.positions[u] = position;
+      vertex_face_normals[u] = face_normal_of(ref);
+      if (!constant_density) rho[u] = weight(ref);
+    };
+    // Called with v already on its target (its old place in `before`).
+    auto settle = [&](Index v, const SurfacePoint& before_ref, const Vec3& before_position) {
+      vertex_face_normals[v] = face_normal_of(mesh.refs[v]);
+      if (!constant_density) rho[v] = weight(mesh.refs[v]);
+      saved.clear();
+      ring.clear();
+      m.for_each_outgoing(v, [&](Index h) { ring.push_back(m.to_vertex(h)); });
+      for (int pass = 0; pass < kSnapPolishPasses; ++pass) {
+        bool any = false;
+        for (const Index u : ring) {
+          if (!free[u] || snapped[u] || fan_min(u) >= polish_sin2) continue;
+          Proposal p;
+          if (!kernel.polish(u, mesh.refs.data(), mesh.positions.data(), workspaces[0], p)) continue;
+          double spokes = 0.0;
+          int valence = 0;
+          m.for_each_outgoing(u, [&](Index h) {
+            spokes += norm(mesh.positions[m.to_vertex(h)] - mesh.positions[u]);
+            ++valence;
+          });
+          const double allowed = options.snap_far_ratio * spokes / std::max(valence, 1);
+          if (probe.worst_increase(mesh, u, p.position, p.ref.face) > allowed * allowed) continue;
+          saved.push_back({u, mesh.refs[u], mesh.positions[u]});
+          move(u, p.ref, p.position);
+          any = true;
+        }
+        if (!any) break;
+      }
+      bool keep = fan_min(v) >= keep_sin2;
+      for (std::size_t k = 0; k < saved.size() && keep; ++k) keep = fan_min(saved[k].v) >= keep_sin2;
+      if (keep) {
+        stats.polished += saved.size();
+        return true;
+      }
+      for (auto it = saved.rbegin(); it != saved.rend(); ++it) move(it->v, it->ref, it->position);
+      move(v, before_ref, before_position);
+      return false;
+    };
+    for (int pass = 0; pass < kSnapPasses; ++pass) {
+      const relaxation::SnapStats snap = relaxation::snap_far_points(
+          mesh, reference, free, snapped, options.snap_far_ratio,
+          static_cast<std::size_t>(options.snap_max_share * mesh.mesh.num_vertices()),
+          options.snap_move_angle_deg, options.snap_gain, settle, pool);
+      stats.snapped += snap.snapped;
+      if (snap.snapped == 0) break;
+      if (options.flip_between_iterations) stats.seconds_flips += flip();
+    }
+    for (Index v = 0; v < nv; ++v)
+      if (snapped[v]) {
+        tether[v] = mesh.positions[v];
+        tether_r2[v] = 0.0;
+      }
+    update_face_normals();
+    if (!constant_density) update_rho();
+  };
+
   stats.seconds_setup = seconds_since(setup_start);
   for (int it = 0; it < options.iterations; ++it) {
     if (options.flip_between_iterations) stats.seconds_flips += flip();
     if (options.pin_far_ratio > 0.0 && pin_pass(it, options.iterations)) {
       const auto pins_start = Clock::now();
-      const relaxation::PinStats pins = relaxation::pin_far_points(
-          mesh, reference, free, tether, tether_r2, options.pin_far_ratio, kPinTether, kPinMinAngleDeg, pool);
+      const relaxation::PinStats pins =
+          relaxation::pin_far_points(mesh, reference, free, tether, tether_r2, options.pin_far_ratio,
+                                     options.pin_tether, options.pin_min_angle_deg, pool);
       stats.pinned += pins.pinned;
       if (pins.pinned > 0) {
         update_face_normals();
@@ -768,6 +872,7 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
     }
   }
   if (options.flip_between_iterations && options.iterations > 0) stats.seconds_flips += flip();
+  if (options.snap_far_ratio > 0.0 && options.iterations > 0) run_snap();
   if (options.polish_below_deg > 0.0 && options.iterations > 0) {
     const auto polish_start = Clock::now();
     // Serial repair passes over the vertices of triangles thinner than the limit (few, if any).

@@ -67,6 +67,27 @@ struct RelaxOptions {
   //! within a quarter edge length of it (also in the polish); 0 turns it off. Uniform relaxation
   //! otherwise cuts off the tips of blades thinner than the edge length (the horse's ears).
   double pin_far_ratio = 0.0;
+  double pin_tether = 0.25;         //!< a pinned vertex may move this many edge lengths from its pin
+  double pin_min_angle_deg = 15.0;  //!< a pinned vertex's fan must keep angles of at least this
+  //! Error snap (relax/error_pins.h, snap_far_points): after the last iteration, before the
+  //! polish, one pass (followed by Delaunay flips) in which every input vertex farther
+  //! from the mesh than this many edge lengths gets a nearby vertex moved exactly onto it. The
+  //! move must not fold a triangle, nor make an angle below snap_move_angle_deg, nor take other
+  //! input vertices farther away than snap_gain times the snapped one's distance. Then the
+  //! neighbours whose fans have an angle below snap_polish_deg are polished (if that leaves no
+  //! input vertex farther than the limit), and the whole is undone unless every triangle at the
+  //! vertex and the polished neighbours keeps snap_min_angle_deg. Snapped vertices stay put
+  //! (also in the polish). 0 turns it off.
+  double snap_far_ratio = 0.0;
+  double snap_move_angle_deg = 20.0;
+  double snap_polish_deg = 40.0;
+  double snap_min_angle_deg = 35.0;
+  double snap_gain = 0.9;
+  //! At most this share of the vertices is snapped (the farthest input vertices first): each
+  //! snap costs some triangle quality, and only the largest errors set the Hausdorff distance.
+  //! Measured over seeds 1–5 (README): 1% costs bones→3000 0.4° of Avg∠ for no gain in
+  //! Hausdorff, 0.3% leaves the horse's ear tip (seed 1) at 7.4e-3 instead of 6.4e-3.
+  double snap_max_share = 0.005;
   //! Called after each iteration with (iterations done, total); return false to stop early.
   std::function<bool(int iteration, int total)> progress;
 };
@@ -91,6 +112,7 @@ struct RelaxStats {
   std::size_t feature_movable = 0;  //!< feature vertices that may move along their backbone
   std::size_t feature_moves = 0;    //!< their moves, summed over the iterations
   std::size_t pinned = 0;           //!< vertices moved onto far input vertices and fixed (pin_far_ratio)
+  std::size_t snapped = 0;          //!< vertices moved onto far input vertices at the end (snap_far_ratio)
   relaxation::RelocatorStats relocation;  //!< patch cache counters at the end (zero for tracing)
 };
 
