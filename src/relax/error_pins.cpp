@@ -16,8 +16,12 @@ namespace isoremesh::relaxation {
 namespace {
 
 constexpr std::size_t kChunk = 1024;
-constexpr std::size_t kMaxTries = 6;   // nearest free vertices tried per candidate
-constexpr double kMaxTurnCos2 = 0.25;  // cos² 60°: a snap may turn a triangle by less than this
+constexpr std::size_t kMaxTries = 6;  // nearest free vertices tried per candidate
+constexpr double kMaxTurnCos2 = 0.25;
+// Error snap: after a candidate failed, those at least kFocusShare times as far as the first
+// failed one, or within kFocusReach of its edge lengths from a failed one, are still tried.
+constexpr double kFocusShare = 0.9;
+constexpr double kFocusReach = 2.0;  // cos² 60°: a snap may turn a triangle by less than this
 
 // The vertices of R off its boundary and feature lines that no triangle of the current mesh
 // covers within `ratio` times its mean edge length, farthest first (ties by index), each with
@@ -310,6 +314,9 @@ SnapStats snap_far_points(EvolvingMesh& e, const ReferenceMesh& r, const std::ve
   const double floor_sin2 = std::pow(std::sin(min_angle_deg * std::numbers::pi / 180.0), 2);
   std::vector<Vec3> moved_to;  // the targets of this pass, each with its radius
   std::vector<double> moved_radius;
+  std::vector<Vec3> failed;
+  std::vector<double> failed_radius;
+  double failed_distance = 0.0;
   std::vector<Index> near, ring;
   std::vector<Vec3> ring_positions;
   ErrorProbe probe(r);
@@ -322,6 +329,16 @@ SnapStats snap_far_points(EvolvingMesh& e, const ReferenceMesh& r, const std::ve
     for (std::size_t k = 0; k < moved_to.size() && !covered; ++k)
       covered = squared_norm(moved_to[k] - p) < moved_radius[k] * moved_radius[k];
     if (covered) continue;  // the mesh around it changed; the next pass looks again
+    // Once a candidate could not be snapped, it bounds the Hausdorff distance from below: snaps
+    // elsewhere would cost triangle quality for nothing. Only candidates nearly as far, or
+    // within two edge lengths of a failed one (whose snaps may cover it), are tried then.
+    if (!failed.empty()) {
+      bool near_failed = c.distance >= kFocusShare * failed_distance;
+      for (std::size_t k = 0; k < failed.size() && !near_failed; ++k)
+        near_failed =
+            squared_norm(failed[k] - p) < kFocusReach * kFocusReach * failed_radius[k] * failed_radius[k];
+      if (!near_failed) continue;
+    }
     // Not next to a snapped vertex: a triangle with two of them could not be repaired later.
     auto eligible = [&](Index v) {
       if (!free[v] || snapped[v]) return false;
@@ -379,7 +396,12 @@ SnapStats snap_far_points(EvolvingMesh& e, const ReferenceMesh& r, const std::ve
       best = v;
       break;
     }
-    if (best == kInvalidIndex) continue;
+    if (best == kInvalidIndex) {
+      if (failed.empty()) failed_distance = c.distance;
+      failed.push_back(p);
+      failed_radius.push_back(c.h);
+      continue;
+    }
     snapped[best] = 1;
     moved_to.push_back(p);
     moved_radius.push_back(c.h);
