@@ -12,6 +12,14 @@
 #include <emmintrin.h>
 #endif
 
+// The four-lane kernels are compiled for AVX2 by a function attribute and chosen at run time
+// (the build itself stays generic x86-64).
+#if defined(__SSE2__) && defined(__x86_64__) && defined(__GNUC__)
+#define ISOREMESH_RELAX_AVX2 1
+#include <immintrin.h>
+#define ISOREMESH_TARGET_AVX2 __attribute__((target("avx2")))
+#endif
+
 namespace isoremesh::relaxation {
 
 namespace trig_detail {
@@ -166,6 +174,87 @@ inline void sin_cos2(__m128d phi, __m128d& s, __m128d& c) {
   const __m128d one = _mm_set1_pd(1.0), minus_one = _mm_set1_pd(-1.0);
   s = _mm_mul_pd(select(neg_s, minus_one, one), select(odd, cr, sr));
   c = _mm_mul_pd(select(neg_c, minus_one, one), select(odd, sr, cr));
+}
+#endif
+
+#if defined(ISOREMESH_RELAX_AVX2)
+// Four-lane forms for AVX2 with the same operations in the same order as the two-lane ones, so
+// each lane is again bit for bit the scalar result. target("avx2") does not enable FMA, so the
+// compiler cannot contract a product and a sum; select() becomes a blend, which gives the same
+// bits for the all-ones/all-zeros masks of a comparison.
+namespace trig_detail {
+
+ISOREMESH_TARGET_AVX2 inline __m256d select4(__m256d mask, __m256d a, __m256d b) {
+  return _mm256_blendv_pd(b, a, mask);
+}
+
+}  // namespace trig_detail
+
+ISOREMESH_TARGET_AVX2 inline __m256d polar_angle4(__m256d y, __m256d x) {
+  using trig_detail::select4;
+  const __m256d sign = _mm256_set1_pd(-0.0);
+  const __m256d ax = _mm256_andnot_pd(sign, x);
+  const __m256d low = _mm256_cmp_pd(y, _mm256_mul_pd(_mm256_set1_pd(0.41421356237309503), ax), _CMP_LE_OS);
+  const __m256d high = _mm256_cmp_pd(y, _mm256_mul_pd(_mm256_set1_pd(2.414213562373095), ax), _CMP_GE_OS);
+  const __m256d num = select4(low, y, select4(high, _mm256_xor_pd(ax, sign), _mm256_sub_pd(y, ax)));
+  const __m256d den = select4(low, ax, select4(high, y, _mm256_add_pd(y, ax)));
+  const __m256d base =
+      select4(low, _mm256_setzero_pd(),
+              select4(high, _mm256_set1_pd(1.5707963267948966), _mm256_set1_pd(0.7853981633974483)));
+  const __m256d u = _mm256_div_pd(num, den);
+  const __m256d z = _mm256_mul_pd(u, u);
+  __m256d p = _mm256_set1_pd(2.11353731576932463e-02);
+  p = _mm256_sub_pd(_mm256_mul_pd(p, z), _mm256_set1_pd(4.34805221571646222e-02));
+  p = _mm256_add_pd(_mm256_mul_pd(p, z), _mm256_set1_pd(5.68834922680901064e-02));
+  p = _mm256_sub_pd(_mm256_mul_pd(p, z), _mm256_set1_pd(6.64023393042940807e-02));
+  p = _mm256_add_pd(_mm256_mul_pd(p, z), _mm256_set1_pd(7.68995349630685748e-02));
+  p = _mm256_sub_pd(_mm256_mul_pd(p, z), _mm256_set1_pd(9.09077307480841423e-02));
+  p = _mm256_add_pd(_mm256_mul_pd(p, z), _mm256_set1_pd(1.11111061804559458e-01));
+  p = _mm256_sub_pd(_mm256_mul_pd(p, z), _mm256_set1_pd(1.42857141809764665e-01));
+  p = _mm256_add_pd(_mm256_mul_pd(p, z), _mm256_set1_pd(1.99999999988551114e-01));
+  p = _mm256_sub_pd(_mm256_mul_pd(p, z), _mm256_set1_pd(3.33333333333284410e-01));
+  const __m256d t = _mm256_add_pd(base, _mm256_add_pd(u, _mm256_mul_pd(u, _mm256_mul_pd(p, z))));
+  const __m256d angle = select4(_mm256_cmp_pd(x, _mm256_setzero_pd(), _CMP_LT_OS),
+                                _mm256_sub_pd(_mm256_set1_pd(3.141592653589793), t), t);
+  return _mm256_and_pd(_mm256_cmp_pd(den, _mm256_setzero_pd(), _CMP_GT_OS), angle);  // 0 for (0, 0)
+}
+
+//! Four-lane sin_cos() for |phi| below about 3e9 (the quadrant is taken as a 32-bit integer).
+ISOREMESH_TARGET_AVX2 inline void sin_cos4(__m256d phi, __m256d& s, __m256d& c) {
+  using trig_detail::select4;
+  const __m256d x = _mm256_mul_pd(phi, _mm256_set1_pd(0.6366197723675814));
+  const __m256d half = _mm256_set1_pd(0.5);
+  const __m256d rounded = select4(_mm256_cmp_pd(x, _mm256_setzero_pd(), _CMP_LT_OS), _mm256_sub_pd(x, half),
+                                  _mm256_add_pd(x, half));
+  const __m128i ki = _mm256_cvttpd_epi32(rounded);
+  const __m256d k = _mm256_cvtepi32_pd(ki);
+  const __m256d r = _mm256_sub_pd(_mm256_sub_pd(phi, _mm256_mul_pd(k, _mm256_set1_pd(1.5707963267341256))),
+                                  _mm256_mul_pd(k, _mm256_set1_pd(6.077100506506192e-11)));
+  const __m256d z = _mm256_mul_pd(r, r);
+  __m256d ps = _mm256_set1_pd(1.58947366518490944e-10);
+  ps = _mm256_sub_pd(_mm256_mul_pd(ps, z), _mm256_set1_pd(2.50507169741027448e-08));
+  ps = _mm256_add_pd(_mm256_mul_pd(ps, z), _mm256_set1_pd(2.75573133764001280e-06));
+  ps = _mm256_sub_pd(_mm256_mul_pd(ps, z), _mm256_set1_pd(1.98412698286502999e-04));
+  ps = _mm256_add_pd(_mm256_mul_pd(ps, z), _mm256_set1_pd(8.33333333332036269e-03));
+  ps = _mm256_sub_pd(_mm256_mul_pd(ps, z), _mm256_set1_pd(1.66666666666666158e-01));
+  const __m256d sr = _mm256_add_pd(r, _mm256_mul_pd(r, _mm256_mul_pd(ps, z)));
+  __m256d pc = _mm256_set1_pd(-1.13533796382975746e-11);
+  pc = _mm256_add_pd(_mm256_mul_pd(pc, z), _mm256_set1_pd(2.08755823806639521e-09));
+  pc = _mm256_sub_pd(_mm256_mul_pd(pc, z), _mm256_set1_pd(2.75573130977900858e-07));
+  pc = _mm256_add_pd(_mm256_mul_pd(pc, z), _mm256_set1_pd(2.48015872838811518e-05));
+  pc = _mm256_sub_pd(_mm256_mul_pd(pc, z), _mm256_set1_pd(1.38888888888610948e-03));
+  pc = _mm256_add_pd(_mm256_mul_pd(pc, z), _mm256_set1_pd(4.16666666666664492e-02));
+  const __m256d cr = _mm256_add_pd(_mm256_sub_pd(_mm256_set1_pd(1.0), _mm256_mul_pd(half, z)),
+                                   _mm256_mul_pd(_mm256_mul_pd(pc, z), z));
+  // Quadrant bits of the 64-bit lanes moved into the sign bit, the only bit a blend reads.
+  const __m256i q = _mm256_cvtepi32_epi64(ki);
+  const __m256d odd = _mm256_castsi256_pd(_mm256_slli_epi64(q, 63));
+  const __m256d neg_s = _mm256_castsi256_pd(_mm256_slli_epi64(q, 62));
+  const __m256d neg_c =
+      _mm256_castsi256_pd(_mm256_slli_epi64(_mm256_add_epi64(q, _mm256_set1_epi64x(1)), 62));
+  const __m256d one = _mm256_set1_pd(1.0), minus_one = _mm256_set1_pd(-1.0);
+  s = _mm256_mul_pd(select4(neg_s, minus_one, one), select4(odd, cr, sr));
+  c = _mm256_mul_pd(select4(neg_c, minus_one, one), select4(odd, sr, cr));
 }
 #endif
 

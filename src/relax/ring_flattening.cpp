@@ -37,14 +37,50 @@ int FlatRing::sector_of(Vec2 p) const {
   return i;
 }
 
-bool flatten_ring(const Vec3& centre, std::span<const Vec3> ring, FlatRing& out) {
+namespace detail {
+
+bool flatten_ring_scalar(const Vec3& centre, std::span<const Vec3> ring, FlatRing& out) {
   const std::size_t n = ring.size();
   if (n < 3) return false;
   out.q.resize(n);
   out.phi.resize(n);
   out.radius.resize(n);
+  double total = 0.0;
+  Vec3 a = ring[0] - centre;
+  const Vec3 first = a;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3 b = i + 1 < n ? ring[i + 1] - centre : first;
+    const double r = norm(a);
+    if (!(r > 0.0) || !std::isfinite(r)) return false;
+    out.radius[i] = r;
+    const double theta = polar_angle(norm(cross(a, b)), dot(a, b));
+    if (!(theta > 0.0)) return false;
+    // Store the cumulative angle before spoke i; rescaled below once Θ is known.
+    out.phi[i] = total;
+    total += theta;
+    a = b;
+  }
+  if (!(total > 0.0) || !std::isfinite(total)) return false;
+  out.total_angle = total;
+  const double scale = 2.0 * std::numbers::pi / total;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double phi = out.phi[i] * scale;
+    out.phi[i] = phi;
+    double s = 0.0, c = 0.0;
+    sin_cos(phi, s, c);
+    out.q[i] = {out.radius[i] * c, out.radius[i] * s};
+  }
+  return true;
+}
+
+bool flatten_ring_sse2(const Vec3& centre, std::span<const Vec3> ring, FlatRing& out) {
 #if defined(__SSE2__)
-  // Two spokes at a time, with the same operations in the same order as the scalar code below
+  const std::size_t n = ring.size();
+  if (n < 3) return false;
+  out.q.resize(n);
+  out.phi.resize(n);
+  out.radius.resize(n);
+  // Two spokes at a time, with the same operations in the same order as flatten_ring_scalar()
   // (SSE2 arithmetic, square root and division are IEEE like their scalar forms, and there is no
   // FMA contraction), so the result is bit for bit the same. The spokes go by coordinate into
   // scratch, closed (spoke n = spoke 0) and padded to an even count plus one.
@@ -120,33 +156,132 @@ bool flatten_ring(const Vec3& centre, std::span<const Vec3> ring, FlatRing& out)
   }
   return true;
 #else
-  double total = 0.0;
-  Vec3 a = ring[0] - centre;
-  const Vec3 first = a;
+  return flatten_ring_scalar(centre, ring, out);
+#endif
+}
+
+#if defined(ISOREMESH_RELAX_AVX2)
+namespace {
+
+// All-ones in the 64-bit lanes j < m.
+ISOREMESH_TARGET_AVX2 inline __m256i first_lanes(std::size_t m) {
+  return _mm256_cmpgt_epi64(_mm256_set1_epi64x(static_cast<long long>(m)), _mm256_setr_epi64x(0, 1, 2, 3));
+}
+
+}  // namespace
+
+// Four spokes at a time, otherwise as the SSE2 path (same operations in the same order per
+// lane, hence the same bits). The spokes are padded to a multiple of four plus one; the lanes
+// past the ring are masked out of the checks and the stores.
+ISOREMESH_TARGET_AVX2 bool flatten_ring_avx2(const Vec3& centre, std::span<const Vec3> ring, FlatRing& out) {
+  const std::size_t n = ring.size();
+  if (n < 3) return false;
+  out.q.resize(n);
+  out.phi.resize(n);
+  out.radius.resize(n);
+  const std::size_t quads = (n + 3) / 4;
+  const std::size_t stride = 4 * quads + 4;
+  out.scratch.resize(4 * stride);
+  double* sx = out.scratch.data();
+  double* sy = sx + stride;
+  double* sz = sy + stride;
+  double* theta = sz + stride;
   for (std::size_t i = 0; i < n; ++i) {
-    const Vec3 b = i + 1 < n ? ring[i + 1] - centre : first;
-    const double r = norm(a);
-    if (!(r > 0.0) || !std::isfinite(r)) return false;
-    out.radius[i] = r;
-    const double theta = polar_angle(norm(cross(a, b)), dot(a, b));
-    if (!(theta > 0.0)) return false;
-    // Store the cumulative angle before spoke i; rescaled below once Θ is known.
+    const Vec3 a = ring[i] - centre;
+    sx[i] = a.x;
+    sy[i] = a.y;
+    sz[i] = a.z;
+  }
+  for (std::size_t i = n; i < stride; ++i) {
+    sx[i] = sx[i - n];
+    sy[i] = sy[i - n];
+    sz[i] = sz[i - n];
+  }
+  __m256d ok = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
+  const __m256d zero = _mm256_setzero_pd();
+  const __m256d inf = _mm256_set1_pd(std::numeric_limits<double>::infinity());
+  for (std::size_t i = 0; i < n; i += 4) {
+    const __m256d ax = _mm256_loadu_pd(sx + i), ay = _mm256_loadu_pd(sy + i), az = _mm256_loadu_pd(sz + i);
+    const __m256d bx = _mm256_loadu_pd(sx + i + 1), by = _mm256_loadu_pd(sy + i + 1),
+                  bz = _mm256_loadu_pd(sz + i + 1);
+    const __m256d r = _mm256_sqrt_pd(
+        _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(ax, ax), _mm256_mul_pd(ay, ay)), _mm256_mul_pd(az, az)));
+    const __m256d cx = _mm256_sub_pd(_mm256_mul_pd(ay, bz), _mm256_mul_pd(az, by));
+    const __m256d cy = _mm256_sub_pd(_mm256_mul_pd(az, bx), _mm256_mul_pd(ax, bz));
+    const __m256d cz = _mm256_sub_pd(_mm256_mul_pd(ax, by), _mm256_mul_pd(ay, bx));
+    const __m256d s = _mm256_sqrt_pd(
+        _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(cx, cx), _mm256_mul_pd(cy, cy)), _mm256_mul_pd(cz, cz)));
+    const __m256d d =
+        _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(ax, bx), _mm256_mul_pd(ay, by)), _mm256_mul_pd(az, bz));
+    const __m256d t = polar_angle4(s, d);
+    __m256d good =
+        _mm256_and_pd(_mm256_and_pd(_mm256_cmp_pd(r, zero, _CMP_GT_OS), _mm256_cmp_pd(r, inf, _CMP_LT_OS)),
+                      _mm256_cmp_pd(t, zero, _CMP_GT_OS));
+    _mm256_storeu_pd(theta + i, t);
+    if (i + 4 <= n) {
+      _mm256_storeu_pd(&out.radius[i], r);
+    } else {
+      const __m256i live = first_lanes(n - i);
+      good = _mm256_or_pd(good, _mm256_castsi256_pd(_mm256_xor_si256(live, _mm256_set1_epi64x(-1))));
+      _mm256_maskstore_pd(&out.radius[i], live, r);
+    }
+    ok = _mm256_and_pd(ok, good);
+  }
+  if (_mm256_movemask_pd(ok) != 15) return false;
+  double total = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
     out.phi[i] = total;
-    total += theta;
-    a = b;
+    total += theta[i];
   }
   if (!(total > 0.0) || !std::isfinite(total)) return false;
   out.total_angle = total;
-  const double scale = 2.0 * std::numbers::pi / total;
-  for (std::size_t i = 0; i < n; ++i) {
-    const double phi = out.phi[i] * scale;
-    out.phi[i] = phi;
-    double s = 0.0, c = 0.0;
-    sin_cos(phi, s, c);
-    out.q[i] = {out.radius[i] * c, out.radius[i] * s};
+  const __m256d scale = _mm256_set1_pd(2.0 * std::numbers::pi / total);
+  for (std::size_t i = 0; i < n; i += 4) {
+    const bool full = i + 4 <= n;
+    const __m256i live = full ? _mm256_set1_epi64x(-1) : first_lanes(n - i);
+    const __m256d phi =
+        _mm256_mul_pd(full ? _mm256_loadu_pd(&out.phi[i]) : _mm256_maskload_pd(&out.phi[i], live), scale);
+    __m256d s, c;
+    sin_cos4(phi, s, c);
+    const __m256d r = full ? _mm256_loadu_pd(&out.radius[i]) : _mm256_maskload_pd(&out.radius[i], live);
+    const __m256d qx = _mm256_mul_pd(r, c), qy = _mm256_mul_pd(r, s);
+    // (x0 y0 x2 y2) and (x1 y1 x3 y3) to (x0 y0 x1 y1) and (x2 y2 x3 y3).
+    const __m256d even = _mm256_unpacklo_pd(qx, qy), odd = _mm256_unpackhi_pd(qx, qy);
+    const __m256d q01 = _mm256_permute2f128_pd(even, odd, 0x20),
+                  q23 = _mm256_permute2f128_pd(even, odd, 0x31);
+    if (full) {
+      _mm256_storeu_pd(&out.phi[i], phi);
+      _mm256_storeu_pd(&out.q[i].x, q01);
+      _mm256_storeu_pd(&out.q[i + 2].x, q23);
+    } else {
+      _mm256_maskstore_pd(&out.phi[i], live, phi);
+      // Lane j of q01/q23 holds a coordinate of point i + j/2 or i + 2 + j/2.
+      _mm256_maskstore_pd(&out.q[i].x, _mm256_permute4x64_epi64(live, _MM_SHUFFLE(1, 1, 0, 0)), q01);
+      if (i + 2 < n)
+        _mm256_maskstore_pd(&out.q[i + 2].x, _mm256_permute4x64_epi64(live, _MM_SHUFFLE(3, 3, 2, 2)), q23);
+    }
   }
   return true;
+}
+
+bool avx2_supported() {
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx2");
+}
+#else
+bool flatten_ring_avx2(const Vec3& centre, std::span<const Vec3> ring, FlatRing& out) {
+  return flatten_ring_sse2(centre, ring, out);
+}
+
+bool avx2_supported() { return false; }
 #endif
+
+}  // namespace detail
+
+bool flatten_ring(const Vec3& centre, std::span<const Vec3> ring, FlatRing& out) {
+  using Path = bool (*)(const Vec3&, std::span<const Vec3>, FlatRing&);
+  static const Path path = detail::avx2_supported() ? detail::flatten_ring_avx2 : detail::flatten_ring_sse2;
+  return path(centre, ring, out);
 }
 
 }  // namespace isoremesh::relaxation

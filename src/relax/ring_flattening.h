@@ -47,6 +47,19 @@ struct FlatRing {
 //! Flattens the closed ring around `centre` into `out` (storage is reused). Returns false, and
 //! leaves `out` unspecified, if the ring has fewer than 3 vertices, a zero-length or non-finite
 //! spoke, or two consecutive spokes at angle 0 (a degenerate fan triangle).
+//! Uses the AVX2 path when the CPU has AVX2 (checked once), else SSE2 or scalar code; all
+//! paths give bit for bit the same result.
 bool flatten_ring(const Vec3& centre, std::span<const Vec3> ring, FlatRing& out);
+
+//! The paths of flatten_ring(), callable one by one (for tests and benchmarks). The SSE2 path
+//! exists where the build targets SSE2, the AVX2 path on x86-64 with GCC or Clang; call the
+//! AVX2 path only when avx2_supported().
+namespace detail {
+bool flatten_ring_scalar(const Vec3& centre, std::span<const Vec3> ring, FlatRing& out);
+bool flatten_ring_sse2(const Vec3& centre, std::span<const Vec3> ring, FlatRing& out);
+bool flatten_ring_avx2(const Vec3& centre, std::span<const Vec3> ring, FlatRing& out);
+//! Whether this build has the AVX2 path and the CPU (and OS) can run it.
+bool avx2_supported();
+}  // namespace detail
 
 }  // namespace isoremesh::relaxation
