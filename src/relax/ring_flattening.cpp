@@ -3,6 +3,7 @@
 // angles and their sines/cosines come from the polynomial kernels of fast_trig.h (1–2 ulp).
 #include "relax/ring_flattening.h"
 
+#include <atomic>
 #include <limits>
 #include <numbers>
 
@@ -180,22 +181,36 @@ ISOREMESH_TARGET_AVX2 bool flatten_ring_avx2(const Vec3& centre, std::span<const
   out.phi.resize(n);
   out.radius.resize(n);
   const std::size_t quads = (n + 3) / 4;
-  const std::size_t stride = 4 * quads + 4;
+  const std::size_t stride = 4 * quads + 1;
   out.scratch.resize(4 * stride);
   double* sx = out.scratch.data();
   double* sy = sx + stride;
   double* sz = sy + stride;
   double* theta = sz + stride;
-  for (std::size_t i = 0; i < n; ++i) {
-    const Vec3 a = ring[i] - centre;
-    sx[i] = a.x;
-    sy[i] = a.y;
-    sz[i] = a.z;
+  // Four spokes at a time from (x y z x | y z x y | z x y z) to x, y and z; each coordinate is
+  // the same single subtraction as in ring[j] - centre.
+  const __m256d ox = _mm256_set1_pd(centre.x), oy = _mm256_set1_pd(centre.y), oz = _mm256_set1_pd(centre.z);
+  const double* src = &ring[0].x;
+  std::size_t j = 0;
+  for (; j + 4 <= n; j += 4, src += 12) {
+    const __m256d m0 = _mm256_loadu_pd(src), m1 = _mm256_loadu_pd(src + 4), m2 = _mm256_loadu_pd(src + 8);
+    const __m256d t0 = _mm256_blend_pd(m0, m1, 0b1100);       // x0 y0 x2 y2
+    const __m256d t1 = _mm256_permute2f128_pd(m0, m2, 0x21);  // z0 x1 z2 x3
+    const __m256d t2 = _mm256_blend_pd(m1, m2, 0b1100);       // y1 z1 y3 z3
+    _mm256_storeu_pd(sx + j, _mm256_sub_pd(_mm256_shuffle_pd(t0, t1, 0b1010), ox));
+    _mm256_storeu_pd(sy + j, _mm256_sub_pd(_mm256_shuffle_pd(t0, t2, 0b0101), oy));
+    _mm256_storeu_pd(sz + j, _mm256_sub_pd(_mm256_shuffle_pd(t1, t2, 0b1010), oz));
   }
-  for (std::size_t i = n; i < stride; ++i) {
-    sx[i] = sx[i - n];
-    sy[i] = sy[i - n];
-    sz[i] = sz[i - n];
+  for (; j < n; ++j) {
+    const Vec3 a = ring[j] - centre;
+    sx[j] = a.x;
+    sy[j] = a.y;
+    sz[j] = a.z;
+  }
+  for (; j < stride; ++j) {
+    sx[j] = sx[j - n];
+    sy[j] = sy[j - n];
+    sz[j] = sz[j - n];
   }
   __m256d ok = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
   const __m256d zero = _mm256_setzero_pd();
@@ -278,10 +293,27 @@ bool avx2_supported() { return false; }
 
 }  // namespace detail
 
-bool flatten_ring(const Vec3& centre, std::span<const Vec3> ring, FlatRing& out) {
-  using Path = bool (*)(const Vec3&, std::span<const Vec3>, FlatRing&);
-  static const Path path = detail::avx2_supported() ? detail::flatten_ring_avx2 : detail::flatten_ring_sse2;
+namespace {
+
+using Path = bool (*)(const Vec3&, std::span<const Vec3>, FlatRing&);
+
+bool flatten_ring_first(const Vec3& centre, std::span<const Vec3> ring, FlatRing& out);
+
+// The path for this CPU, chosen on the first call (every thread that races there stores the same
+// value). Constant-initialised, so flatten_ring() works during static initialisation too, and a
+// call costs one relaxed load and an indirect jump.
+std::atomic<Path> chosen_path{flatten_ring_first};
+
+bool flatten_ring_first(const Vec3& centre, std::span<const Vec3> ring, FlatRing& out) {
+  const Path path = detail::avx2_supported() ? detail::flatten_ring_avx2 : detail::flatten_ring_sse2;
+  chosen_path.store(path, std::memory_order_relaxed);
   return path(centre, ring, out);
+}
+
+}  // namespace
+
+bool flatten_ring(const Vec3& centre, std::span<const Vec3> ring, FlatRing& out) {
+  return chosen_path.load(std::memory_order_relaxed)(centre, ring, out);
 }
 
 }  // namespace isoremesh::relaxation
