@@ -164,36 +164,45 @@ bool flatten_ring_sse2(const Vec3& centre, std::span<const Vec3> ring, FlatRing&
 #if defined(ISOREMESH_RELAX_AVX2)
 namespace {
 
-// All-ones in the 64-bit lanes j < m.
-ISOREMESH_TARGET_AVX2 inline __m256i first_lanes(std::size_t m) {
-  return _mm256_cmpgt_epi64(_mm256_set1_epi64x(static_cast<long long>(m)), _mm256_setr_epi64x(0, 1, 2, 3));
+// All-ones in the 64-bit lanes j < m (none for m <= 0).
+ISOREMESH_TARGET_AVX2 inline __m256i first_lanes(long long m) {
+  return _mm256_cmpgt_epi64(_mm256_set1_epi64x(m), _mm256_setr_epi64x(0, 1, 2, 3));
 }
 
 }  // namespace
 
 // Four spokes at a time, otherwise as the SSE2 path (same operations in the same order per
-// lane, hence the same bits). The spokes are padded to a multiple of four plus one; the lanes
-// past the ring are masked out of the checks and the stores.
+// lane, hence the same bits). The lanes past the ring are masked out of the checks and the stores.
 ISOREMESH_TARGET_AVX2 bool flatten_ring_avx2(const Vec3& centre, std::span<const Vec3> ring, FlatRing& out) {
   const std::size_t n = ring.size();
   if (n < 3) return false;
   out.q.resize(n);
   out.phi.resize(n);
   out.radius.resize(n);
-  const std::size_t quads = (n + 3) / 4;
-  const std::size_t stride = 4 * quads + 1;
+  // The loads below reach spoke 4 * ceil(n / 4) <= n + 3.
+  const std::size_t stride = n + 4;
   out.scratch.resize(4 * stride);
   double* sx = out.scratch.data();
   double* sy = sx + stride;
   double* sz = sy + stride;
   double* theta = sz + stride;
   // Four spokes at a time from (x y z x | y z x y | z x y z) to x, y and z; each coordinate is
-  // the same single subtraction as in ring[j] - centre.
+  // the same single subtraction as in ring[j] - centre. The last one to three spokes are loaded
+  // with masks (the lanes past the ring read 0 and land in the padding, overwritten below).
   const __m256d ox = _mm256_set1_pd(centre.x), oy = _mm256_set1_pd(centre.y), oz = _mm256_set1_pd(centre.z);
-  const double* src = &ring[0].x;
-  std::size_t j = 0;
-  for (; j + 4 <= n; j += 4, src += 12) {
-    const __m256d m0 = _mm256_loadu_pd(src), m1 = _mm256_loadu_pd(src + 4), m2 = _mm256_loadu_pd(src + 8);
+  for (std::size_t j = 0; j < n; j += 4) {
+    const double* src = &ring[j].x;
+    __m256d m0, m1, m2;
+    if (j + 4 <= n) {
+      m0 = _mm256_loadu_pd(src);
+      m1 = _mm256_loadu_pd(src + 4);
+      m2 = _mm256_loadu_pd(src + 8);
+    } else {
+      const long long coords = 3 * static_cast<long long>(n - j);
+      m0 = _mm256_maskload_pd(src, first_lanes(coords));
+      m1 = _mm256_maskload_pd(src + 4, first_lanes(coords - 4));
+      m2 = _mm256_maskload_pd(src + 8, first_lanes(coords - 8));
+    }
     const __m256d t0 = _mm256_blend_pd(m0, m1, 0b1100);       // x0 y0 x2 y2
     const __m256d t1 = _mm256_permute2f128_pd(m0, m2, 0x21);  // z0 x1 z2 x3
     const __m256d t2 = _mm256_blend_pd(m1, m2, 0b1100);       // y1 z1 y3 z3
@@ -201,17 +210,10 @@ ISOREMESH_TARGET_AVX2 bool flatten_ring_avx2(const Vec3& centre, std::span<const
     _mm256_storeu_pd(sy + j, _mm256_sub_pd(_mm256_shuffle_pd(t0, t2, 0b0101), oy));
     _mm256_storeu_pd(sz + j, _mm256_sub_pd(_mm256_shuffle_pd(t1, t2, 0b1010), oz));
   }
-  for (; j < n; ++j) {
-    const Vec3 a = ring[j] - centre;
-    sx[j] = a.x;
-    sy[j] = a.y;
-    sz[j] = a.z;
-  }
-  for (; j < stride; ++j) {
-    sx[j] = sx[j - n];
-    sy[j] = sy[j - n];
-    sz[j] = sz[j - n];
-  }
+  // Closed: spokes n..n+3 repeat spokes 0..3 (for n = 3 spoke 6 is junk, but never read).
+  _mm256_storeu_pd(sx + n, _mm256_loadu_pd(sx));
+  _mm256_storeu_pd(sy + n, _mm256_loadu_pd(sy));
+  _mm256_storeu_pd(sz + n, _mm256_loadu_pd(sz));
   __m256d ok = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
   const __m256d zero = _mm256_setzero_pd();
   const __m256d inf = _mm256_set1_pd(std::numeric_limits<double>::infinity());
@@ -236,7 +238,7 @@ ISOREMESH_TARGET_AVX2 bool flatten_ring_avx2(const Vec3& centre, std::span<const
     if (i + 4 <= n) {
       _mm256_storeu_pd(&out.radius[i], r);
     } else {
-      const __m256i live = first_lanes(n - i);
+      const __m256i live = first_lanes(static_cast<long long>(n - i));
       good = _mm256_or_pd(good, _mm256_castsi256_pd(_mm256_xor_si256(live, _mm256_set1_epi64x(-1))));
       _mm256_maskstore_pd(&out.radius[i], live, r);
     }
@@ -253,7 +255,7 @@ ISOREMESH_TARGET_AVX2 bool flatten_ring_avx2(const Vec3& centre, std::span<const
   const __m256d scale = _mm256_set1_pd(2.0 * std::numbers::pi / total);
   for (std::size_t i = 0; i < n; i += 4) {
     const bool full = i + 4 <= n;
-    const __m256i live = full ? _mm256_set1_epi64x(-1) : first_lanes(n - i);
+    const __m256i live = full ? _mm256_set1_epi64x(-1) : first_lanes(static_cast<long long>(n - i));
     const __m256d phi =
         _mm256_mul_pd(full ? _mm256_loadu_pd(&out.phi[i]) : _mm256_maskload_pd(&out.phi[i], live), scale);
     __m256d s, c;
