@@ -1,5 +1,6 @@
 // The polynomial atan2 and sincos of the polar map (fast_trig.h) against libm: within a few
-// ulp over the whole range the relaxation uses, exact at the special points.
+// ulp over the whole range the relaxation uses, exact at the special points; the two-lane (SSE2)
+// and four-lane (AVX2) forms give each lane bit for bit the scalar result.
 #include "relax/fast_trig.h"
 
 #include <gtest/gtest.h>
