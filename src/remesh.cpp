@@ -186,7 +186,8 @@ RemeshResult remesh(const TriangleMesh& input, const RemeshOptions& options) {
   result.relax.patch_failures = relax_stats.relocation.patch_failures;
   result.relax.phases = {{"setup", relax_stats.seconds_setup},       {"lloyd", relax_stats.seconds_lloyd},
                          {"features", relax_stats.seconds_features}, {"flips", relax_stats.seconds_flips},
-                         {"pins", relax_stats.seconds_pins},         {"polish", relax_stats.seconds_polish}};
+                         {"pins", relax_stats.seconds_pins},         {"snap", relax_stats.seconds_snap},
+                         {"polish", relax_stats.seconds_polish}};
   clock.done("relax");
 
   result.mesh = evolving.to_triangle_mesh();

@@ -134,7 +134,7 @@ struct RelaxReport {
   std::size_t cache_peak_bytes = 0;  //!< patch relocation: the most memory the cache held
   std::size_t patch_failures = 0;    //!< patch relocation: patches that could not be built (vertex stayed)
   //! Wall time of the relaxation's phases, summed over the iterations, in this order: setup,
-  //! lloyd (surface vertex moves), features (moves along feature lines), flips, pins, polish.
+  //! lloyd (surface vertex moves), features (moves along feature lines), flips, pins, snap, polish.
   //! Together they make up the "relax" stage of RemeshResult::timings.
   std::vector<StageTiming> phases;
 };

@@ -872,7 +872,11 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
     }
   }
   if (options.flip_between_iterations && options.iterations > 0) stats.seconds_flips += flip();
-  if (options.snap_far_ratio > 0.0 && options.iterations > 0) run_snap();
+  if (options.snap_far_ratio > 0.0 && options.iterations > 0) {
+    const auto snap_start = Clock::now();
+    run_snap();
+    stats.seconds_snap = seconds_since(snap_start);
+  }
   if (options.polish_below_deg > 0.0 && options.iterations > 0) {
     const auto polish_start = Clock::now();
     // Serial repair passes over the vertices of triangles thinner than the limit (few, if any).

@@ -101,6 +101,7 @@ struct RelaxStats {
   double seconds_features = 0;  //!< the moves of the feature vertices along their lines
   double seconds_flips = 0;     //!< Delaunay flips between the iterations
   double seconds_pins = 0;      //!< error pins (finding far input vertices, pinning, their flips)
+  double seconds_snap = 0;      //!< the error snap after the last iteration, with its flips
   double seconds_polish = 0;    //!< repair moves after the last iteration
   std::size_t flips = 0;
   std::size_t moves = 0;    //!< vertex updates that changed the surface point
