@@ -49,7 +49,9 @@ std::vector<FarPoint> far_points(const EvolvingMesh& e, const ReferenceMesh& r, 
     face_of_triangle.push_back(f);
   }
   if (current.faces.empty()) return result;
-  const TriangleBvh bvh(current, pool.size());
+  // Built on this thread: TBB's threads (which a concurrent build would wake) keep spinning
+  // after the build and then compete with the pool's threads for the cores.
+  const TriangleBvh bvh(current);
 
   auto mean_edge = [&](const Triangle& t) {
     const Vec3 &a = e.positions[t[0]], &b = e.positions[t[1]], &c = e.positions[t[2]];
