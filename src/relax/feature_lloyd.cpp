@@ -342,7 +342,10 @@ void FeatureRelaxer::colour_movers(const HalfedgeMesh& mesh) {
 void FeatureRelaxer::step(EvolvingMesh& e, const FeatureStepOptions& options, std::vector<Index>& moved,
                           WorkerPool* pool) {
   constexpr std::size_t kChunk = 16;
-  colour_movers(e.mesh);
+  if (!colours_valid_) {
+    colour_movers(e.mesh);
+    colours_valid_ = true;
+  }
   const std::size_t threads = pool ? static_cast<std::size_t>(pool->size()) : 1;
   if (scratch_.size() < threads) scratch_.resize(threads);
   moved_flag_.assign(vertices_.size(), 0);

@@ -59,8 +59,11 @@ class FeatureRelaxer {
   //! neighbours in E share a class, so a class can run in parallel on `pool`, and the result
   //! does not depend on the thread count; without a pool the classes run serially). Appends
   //! the vertices that moved to `moved`, in class order.
+  //! The colour classes are kept from one step to the next: call connectivity_changed() after
+  //! anything changed E's connectivity (flips).
   void step(EvolvingMesh& e, const FeatureStepOptions& options, std::vector<Index>& moved,
             WorkerPool* pool = nullptr);
+  void connectivity_changed() { colours_valid_ = false; }
 
   //! Arc-length position of vertex v on its backbone (for tests); negative if v is not movable.
   [[nodiscard]] double arc_position(Index v) const;
@@ -101,6 +104,7 @@ class FeatureRelaxer {
   //! Moves one mover; true if it moved.
   bool step_one(EvolvingMesh& e, const FeatureStepOptions& options, Mover& mv, Scratch& w) const;
   void colour_movers(const HalfedgeMesh& mesh);
+  bool colours_valid_ = false;
 
   const ReferenceMesh& r_;
   FeatureRelaxation mode_;
