@@ -31,19 +31,25 @@ HalfedgeMesh::HalfedgeMesh(Index num_vertices, const std::vector<Triangle>& face
     std::uint64_t key;
     Index from, to, face;
   };
-  std::vector<Directed> unsorted;
-  unsorted.reserve(3 * nf);
   for (Index f = 0; f < nf; ++f) {
     const Triangle& t = faces[f];
-    for (std::size_t i = 0; i < 3; ++i) {
-      const Index a = t[i];
-      const Index b = t[(i + 1) % 3];
-      if (a >= num_vertices || a == b) throw InvalidInput(fmt::format("face {} is invalid", f));
-      unsorted.push_back({edge_key(a, b), a, b, f});
-    }
+    for (std::size_t i = 0; i < 3; ++i)
+      if (t[i] >= num_vertices || t[i] == t[(i + 1) % 3])
+        throw InvalidInput(fmt::format("face {} is invalid", f));
   }
-  const std::vector<Directed> directed =
-      sort_by_edge_key(unsorted, num_vertices, [](const Directed& d) { return d.key; });
+  const std::vector<Directed> directed = sorted_edge_records<Directed>(
+      num_vertices,
+      [&](const auto& emit) {
+        for (Index f = 0; f < nf; ++f) {
+          const Triangle& t = faces[f];
+          for (std::size_t i = 0; i < 3; ++i) {
+            const Index a = t[i];
+            const Index b = t[(i + 1) % 3];
+            emit(Directed{edge_key(a, b), a, b, f});
+          }
+        }
+      },
+      [](const Directed& d) { return d.key; });
   {
     std::size_t edges = 0;
     for (std::size_t k = 0; k < directed.size(); ++k)

@@ -32,22 +32,24 @@ ReferenceMesh ReferenceMesh::build(const TriangleMesh& mesh) {
     std::uint64_t key;
     Index fe;
   };
-  std::vector<Key> keys;
-  keys.reserve(3 * static_cast<std::size_t>(nf));
-  for (Index f = 0; f < nf; ++f) {
-    for (int i = 0; i < 3; ++i) {
-      const Index a = r.faces[f][static_cast<std::size_t>(i)];
-      const Index b = r.faces[f][static_cast<std::size_t>((i + 1) % 3)];
-      const std::uint64_t lo = std::min(a, b);
-      const std::uint64_t hi = std::max(a, b);
-      keys.push_back({(lo << 32) | hi, face_edge(f, i)});
-    }
-    if (r.vertex_face[r.faces[f][0]] == kInvalidIndex) r.vertex_face[r.faces[f][0]] = f;
-    if (r.vertex_face[r.faces[f][1]] == kInvalidIndex) r.vertex_face[r.faces[f][1]] = f;
-    if (r.vertex_face[r.faces[f][2]] == kInvalidIndex) r.vertex_face[r.faces[f][2]] = f;
-  }
+  for (Index f = 0; f < nf; ++f)
+    for (const Index v : r.faces[f])
+      if (r.vertex_face[v] == kInvalidIndex) r.vertex_face[v] = f;
   // Generated in face-edge order, so a stable sort by key gives the order by (key, face edge).
-  keys = sort_by_edge_key(keys, nv, [](const Key& k) { return k.key; });
+  const std::vector<Key> keys = sorted_edge_records<Key>(
+      nv,
+      [&](const auto& emit) {
+        for (Index f = 0; f < nf; ++f) {
+          for (int i = 0; i < 3; ++i) {
+            const Index a = r.faces[f][static_cast<std::size_t>(i)];
+            const Index b = r.faces[f][static_cast<std::size_t>((i + 1) % 3)];
+            const std::uint64_t lo = std::min(a, b);
+            const std::uint64_t hi = std::max(a, b);
+            emit(Key{(lo << 32) | hi, face_edge(f, i)});
+          }
+        }
+      },
+      [](const Key& k) { return k.key; });
   for (std::size_t k = 0; k < keys.size();) {
     std::size_t e = k + 1;
     while (e < keys.size() && keys[e].key == keys[k].key) ++e;

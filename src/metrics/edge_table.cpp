@@ -9,23 +9,25 @@
 namespace isoremesh::metrics {
 
 std::vector<EdgeIncidence> sorted_edge_incidences(const TriangleMesh& mesh) {
-  std::vector<EdgeIncidence> table;
-  table.reserve(3 * mesh.faces.size());
   const std::size_t nv = mesh.positions.size();
-  for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
-    const Triangle& t = mesh.faces[f];
-    if (classify_face(t, nv) != FaceKind::kValid) continue;
-    for (std::uint8_t i = 0; i < 3; ++i) {
-      const Index a = t[i];
-      const Index b = t[(i + 1) % 3];
-      const Index lo = std::min(a, b);
-      const Index hi = std::max(a, b);
-      table.push_back({(std::uint64_t{lo} << 32U) | hi, static_cast<Index>(f), i, a < b});
-    }
-  }
-  // The table is generated in (face, corner) order, so a stable sort by key gives the order by
-  // (key, face, corner).
-  return sort_by_edge_key(table, nv, [](const EdgeIncidence& e) { return e.key; });
+  // Generated in (face, corner) order, so a stable sort by key gives the order by (key, face,
+  // corner).
+  return sorted_edge_records<EdgeIncidence>(
+      nv,
+      [&](const auto& emit) {
+        for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
+          const Triangle& t = mesh.faces[f];
+          if (classify_face(t, nv) != FaceKind::kValid) continue;
+          for (std::uint8_t i = 0; i < 3; ++i) {
+            const Index a = t[i];
+            const Index b = t[(i + 1) % 3];
+            const Index lo = std::min(a, b);
+            const Index hi = std::max(a, b);
+            emit(EdgeIncidence{(std::uint64_t{lo} << 32U) | hi, static_cast<Index>(f), i, a < b});
+          }
+        }
+      },
+      [](const EdgeIncidence& e) { return e.key; });
 }
 
 }  // namespace isoremesh::metrics
