@@ -174,6 +174,7 @@ RemeshResult remesh(const TriangleMesh& input, const RemeshOptions& options) {
   result.relax.moves = relax_stats.moves;
   result.relax.skipped = relax_stats.skipped;
   result.relax.pinned = relax_stats.pinned;
+  result.relax.pin_passes = relax_stats.pin_passes;
   result.relax.snapped = relax_stats.snapped;
   result.relax.mean_step = relax_stats.mean_step_over_edge;
   result.relax.feature_movable = relax_stats.feature_movable;

@@ -244,7 +244,8 @@ Command add_remesh_command(CLI::App& parent) {
          "--pin-far", args->pin_far,
          "Error pins: at 10, 30, 50 and 70% of the Lloyd iterations, input vertices farther from the "
          "result than R edge lengths (thin tips that uniform relaxation cuts off, such as ears) get a "
-         "nearby vertex moved onto them, which then stays within a quarter edge length; 0 turns it off")
+         "nearby vertex moved onto them, which then stays within a quarter edge length; a pass that finds "
+         "no such vertex is the last; 0 turns it off")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   app->add_option(

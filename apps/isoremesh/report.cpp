@@ -174,6 +174,7 @@ void write_json_report(const std::string& path, const RunSummary& s) {
                 {"moves", r.relax.moves},
                 {"refused", r.relax.skipped},
                 {"pinned", r.relax.pinned},
+                {"pin_passes", r.relax.pin_passes},
                 {"snapped", r.relax.snapped},
                 {"flips", r.relax.flips},
                 {"last_mean_step_over_edge", r.relax.mean_step},

@@ -75,7 +75,8 @@ struct RemeshOptions {
   //! 10), every input vertex farther from the evolving mesh than this many edge lengths (of the
   //! nearest triangle) gets a nearby vertex moved exactly onto it (only if its fan then keeps
   //! angles of at least 15° and does not fold), which afterwards stays within a quarter edge
-  //! length of it while the others relax around it. 0 turns it off.
+  //! length of it while the others relax around it. A pass that finds no far input vertex is the
+  //! last. 0 turns it off.
   double pin_far_ratio = 0.5;
   //! Error snap, after the last Lloyd iteration: farthest first, and for at most 0.5% of the
   //! vertices, each input vertex farther from the result than this many edge lengths (of the
@@ -123,6 +124,7 @@ struct RelaxReport {
   std::size_t moves = 0;            //!< vertex moves over all iterations
   std::size_t skipped = 0;          //!< moves refused (no valid cell, or it would fold a triangle)
   std::size_t pinned = 0;           //!< vertices moved onto far input vertices and fixed (pin_far_ratio)
+  std::size_t pin_passes = 0;       //!< error pin passes run (a pass that finds no far point is the last)
   std::size_t snapped = 0;          //!< vertices moved onto far input vertices at the end (snap_far_ratio)
   double mean_step = 0.0;           //!< mean move of the last iteration, relative to the mean edge length
   std::size_t feature_movable = 0;  //!< feature vertices free to move along their line (not frozen)

@@ -761,14 +761,20 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
   };
 
   stats.seconds_setup = seconds_since(setup_start);
+  // A pass that finds no far input vertex ends the pinning: the relaxation only smooths from
+  // then on, and on meshes without thin tips (most CAD models) the later passes cost time for
+  // nothing.
+  bool pinning = options.pin_far_ratio > 0.0;
   for (int it = 0; it < options.iterations; ++it) {
     if (options.flip_between_iterations) stats.seconds_flips += flip();
-    if (options.pin_far_ratio > 0.0 && pin_pass(it, options.iterations)) {
+    if (pinning && pin_pass(it, options.iterations)) {
       const auto pins_start = Clock::now();
       const relaxation::PinStats pins =
           relaxation::pin_far_points(mesh, reference, free, tether, tether_r2, options.pin_far_ratio,
                                      options.pin_tether, options.pin_min_angle_deg, pool);
       stats.pinned += pins.pinned;
+      ++stats.pin_passes;
+      pinning = pins.candidates > 0;
       if (pins.pinned > 0) {
         update_face_normals();
         if (!constant_density) update_rho();

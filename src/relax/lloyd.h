@@ -113,6 +113,7 @@ struct RelaxStats {
   std::size_t feature_movable = 0;  //!< feature vertices that may move along their backbone
   std::size_t feature_moves = 0;    //!< their moves, summed over the iterations
   std::size_t pinned = 0;           //!< vertices moved onto far input vertices and fixed (pin_far_ratio)
+  std::size_t pin_passes = 0;       //!< passes run; a pass that finds no far input vertex is the last
   std::size_t snapped = 0;          //!< vertices moved onto far input vertices at the end (snap_far_ratio)
   relaxation::RelocatorStats relocation;  //!< patch cache counters at the end (zero for tracing)
 };

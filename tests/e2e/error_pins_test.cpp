@@ -59,6 +59,17 @@ TEST(ErrorPins, KeepTheRimOfAThinBlade) {
   EXPECT_GT(farthest_input_vertex(input, unpinned.mesh), 3.0);
 }
 
+TEST(ErrorPins, StopAfterAPassWithoutFarPoints) {
+  // A round sphere has no part thinner than the edge length: the first pass (at 10% of the
+  // iterations) finds nothing and is the last. The blade's rim is still far then.
+  const RemeshResult sphere = run(shapes::icosphere(4), RemeshOptions{}.pin_far_ratio);
+  EXPECT_EQ(sphere.relax.pinned, 0u);
+  EXPECT_EQ(sphere.relax.pin_passes, 1u);
+  const RemeshResult blade_result = run(blade(), RemeshOptions{}.pin_far_ratio);
+  EXPECT_GE(blade_result.relax.pin_passes, 2u);
+  EXPECT_LE(blade_result.relax.pin_passes, 4u);
+}
+
 TEST(ErrorPins, SameResultForAnyThreadCount) {
   const TriangleMesh input = blade();
   const RemeshResult one = run(input, RemeshOptions{}.pin_far_ratio, 1);
