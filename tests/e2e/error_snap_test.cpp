@@ -10,27 +10,12 @@
 #include "isoremesh/metrics.h"
 #include "isoremesh/remesh.h"
 #include "isoremesh/shapes.h"
+#include "support/spiky_sphere.h"
 
 namespace isoremesh {
 namespace {
 
-// Cones on the sphere (height and base radius in radians of the sphere).
-constexpr double kSpikeHeight = 0.25;
-constexpr double kSpikeRadius = 0.25;
-
-TriangleMesh spiky_sphere() {
-  TriangleMesh mesh = shapes::icosphere(4);
-  const Vec3 directions[] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
-  for (Vec3& p : mesh.positions) {
-    double lift = 0.0;
-    for (const Vec3& d : directions) {
-      const double angle = std::acos(std::clamp(dot(p, d) / norm(p), -1.0, 1.0));
-      lift = std::max(lift, kSpikeHeight * (1.0 - angle / kSpikeRadius));
-    }
-    p = (1.0 + lift) * p;
-  }
-  return mesh;
-}
+using test::spiky_sphere;
 
 double farthest_input_vertex(const TriangleMesh& input, const TriangleMesh& result) {
   const TriangleBvh bvh(result);

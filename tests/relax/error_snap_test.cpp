@@ -19,29 +19,12 @@
 #include "relax/triangle_guards.h"
 #include "relax/worker_pool.h"
 #include "resample/resample.h"
+#include "support/spiky_sphere.h"
 
 namespace isoremesh {
 namespace {
 
-// Cones on the sphere (height and base radius in radians of the sphere).
-constexpr double kSpikeHeight = 0.25;
-constexpr double kSpikeRadius = 0.25;
-
-// A unit icosphere (input edges about 0.08) with six cones along ±x, ±y, ±z, 0.25 high; output
-// edges at 600 vertices are about 0.15, and uniform relaxation rounds the cone tips off.
-TriangleMesh spiky_sphere() {
-  TriangleMesh mesh = shapes::icosphere(4);
-  const Vec3 directions[] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
-  for (Vec3& p : mesh.positions) {
-    double lift = 0.0;
-    for (const Vec3& d : directions) {
-      const double angle = std::acos(std::clamp(dot(p, d) / norm(p), -1.0, 1.0));
-      lift = std::max(lift, kSpikeHeight * (1.0 - angle / kSpikeRadius));
-    }
-    p = (1.0 + lift) * p;
-  }
-  return mesh;
-}
+using test::spiky_sphere;
 
 struct Scene {
   ReferenceMesh reference;
