@@ -633,14 +633,14 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
   std::vector<Index> flipped;
   std::optional<Coloring> coloring;
   if (colored) coloring.emplace(mesh.mesh, free);
-  bool connectivity_changed = true;  // since the feature relaxer's last colouring
+  std::optional<relaxation::FeatureRelaxer> feature_relaxer;  // set up below
   auto flip = [&] {
     const auto t0 = Clock::now();
     flipped.clear();
     const std::size_t flips = relaxation::restore_delaunay_parallel(
         mesh.mesh, mesh.positions, pool, flip_scratch, colored ? &flipped : nullptr);
     stats.flips += flips;
-    connectivity_changed = connectivity_changed || flips > 0;
+    if (flips > 0 && feature_relaxer) feature_relaxer->connectivity_changed();
     if (colored && !flipped.empty()) coloring->repair(flipped);
     return seconds_since(t0);
   };
@@ -661,7 +661,6 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
   }
   std::vector<ChunkStats> chunk_stats;
 
-  std::optional<relaxation::FeatureRelaxer> feature_relaxer;
   std::vector<Index> feature_moved;
   relaxation::FeatureStepOptions feature_step;
   if (options.feature_relaxation != relaxation::FeatureRelaxation::frozen) {
@@ -855,8 +854,6 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
       // After the surface vertices, in colour classes of their own (a fixed order for any threads).
       const auto features_start = Clock::now();
       feature_moved.clear();
-      if (connectivity_changed) feature_relaxer->connectivity_changed();
-      connectivity_changed = false;
       feature_relaxer->step(mesh, feature_step, feature_moved, &pool);
       stats.feature_moves += feature_moved.size();
       for (Index v : feature_moved) {

@@ -47,6 +47,16 @@ RemeshResult check_run(const TriangleMesh& input, std::size_t n, const Expect& e
   return result;
 }
 
+// The result must not depend on the thread count.
+void expect_same_for_one_and_two_threads(const TriangleMesh& input, RemeshOptions options) {
+  options.threads = 1;
+  const RemeshResult one = remesh(input, options);
+  options.threads = 2;
+  const RemeshResult two = remesh(input, options);
+  EXPECT_EQ(one.mesh.positions, two.mesh.positions);
+  EXPECT_EQ(one.mesh.faces, two.mesh.faces);
+}
+
 TEST(Remesh, Icosphere) { check_run(shapes::icosphere(4), 1500, {52.0, 30.0}); }
 TEST(Remesh, IcosphereUpsampled) { check_run(shapes::icosphere(2), 1200, {52.0, 30.0}); }
 TEST(Remesh, Torus) { check_run(shapes::uv_torus(1.0, 0.35, 80, 40), 1500, {52.0, 30.0}); }
@@ -130,12 +140,7 @@ TEST(Remesh, FeatureToleranceFollowsACurvedLineAndKeepsKinks) {
   };
   EXPECT_GT(on_rim(graded), on_rim(plain));
   options.target_vertices = 300;
-  options.threads = 1;
-  const RemeshResult one = remesh(input, options);
-  options.threads = 2;
-  const RemeshResult two = remesh(input, options);
-  EXPECT_EQ(one.mesh.positions, two.mesh.positions);
-  EXPECT_EQ(one.mesh.faces, two.mesh.faces);
+  expect_same_for_one_and_two_threads(input, options);
 }
 
 TEST(Remesh, SlicedCadCylinderWithFeatures) {
@@ -176,12 +181,7 @@ TEST(Remesh, SlicingIsDeterministicAcrossThreadCounts) {
   options.iterations = 20;
   options.feature_angle_deg = 40.0;
   options.slice = true;
-  options.threads = 1;
-  const RemeshResult one = remesh(input, options);
-  options.threads = 2;
-  const RemeshResult two = remesh(input, options);
-  EXPECT_EQ(one.mesh.positions, two.mesh.positions);
-  EXPECT_EQ(one.mesh.faces, two.mesh.faces);
+  expect_same_for_one_and_two_threads(input, options);
 }
 
 TEST(Remesh, DeterministicAcrossThreadCounts) {
@@ -190,12 +190,7 @@ TEST(Remesh, DeterministicAcrossThreadCounts) {
   options.target_vertices = 800;
   options.iterations = 20;
   options.seed = 5;
-  options.threads = 1;
-  const RemeshResult one = remesh(input, options);
-  options.threads = 2;
-  const RemeshResult two = remesh(input, options);
-  EXPECT_EQ(one.mesh.positions, two.mesh.positions);
-  EXPECT_EQ(one.mesh.faces, two.mesh.faces);
+  expect_same_for_one_and_two_threads(input, options);
 }
 
 TEST(Remesh, RejectsBadOptions) {
