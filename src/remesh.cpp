@@ -55,6 +55,10 @@ RemeshResult remesh(const TriangleMesh& input, const RemeshOptions& options) {
     throw InvalidOptions("the error snap ratio must be finite and non-negative");
   if (!(options.snap_min_angle_deg >= 0.0 && options.snap_min_angle_deg < 60.0))
     throw InvalidOptions("the error snap angle must lie in [0, 60) degrees");
+  if (!(options.gap_far_ratio >= 0.0) || !std::isfinite(options.gap_far_ratio))
+    throw InvalidOptions("the gap repair ratio must be finite and non-negative");
+  if (!(options.gap_min_angle_deg >= 0.0 && options.gap_min_angle_deg < 60.0))
+    throw InvalidOptions("the gap repair angle must lie in [0, 60) degrees");
   RemeshResult result;
   StageClock clock(result.timings);
 
@@ -162,6 +166,8 @@ RemeshResult remesh(const TriangleMesh& input, const RemeshOptions& options) {
   relax_options.pin_far_ratio = options.pin_far_ratio;
   relax_options.snap_far_ratio = options.snap_far_ratio;
   relax_options.snap_min_angle_deg = options.snap_min_angle_deg;
+  relax_options.gap_far_ratio = options.gap_far_ratio;
+  relax_options.gap_min_angle_deg = options.gap_min_angle_deg;
   if (options.progress) {
     relax_options.progress = [&](int iteration, int total) {
       return options.progress("relax", total > 0 ? static_cast<double>(iteration) / total : 1.0);
@@ -176,6 +182,8 @@ RemeshResult remesh(const TriangleMesh& input, const RemeshOptions& options) {
   result.relax.pinned = relax_stats.pinned;
   result.relax.pin_passes = relax_stats.pin_passes;
   result.relax.snapped = relax_stats.snapped;
+  result.relax.gap_flips = relax_stats.gap_flips;
+  result.relax.gap_moves = relax_stats.gap_moves;
   result.relax.mean_step = relax_stats.mean_step_over_edge;
   result.relax.feature_movable = relax_stats.feature_movable;
   result.relax.feature_moves = relax_stats.feature_moves;
@@ -188,7 +196,7 @@ RemeshResult remesh(const TriangleMesh& input, const RemeshOptions& options) {
   result.relax.phases = {{"setup", relax_stats.seconds_setup},       {"lloyd", relax_stats.seconds_lloyd},
                          {"features", relax_stats.seconds_features}, {"flips", relax_stats.seconds_flips},
                          {"pins", relax_stats.seconds_pins},         {"snap", relax_stats.seconds_snap},
-                         {"polish", relax_stats.seconds_polish}};
+                         {"polish", relax_stats.seconds_polish},     {"gaps", relax_stats.seconds_gaps}};
   clock.done("relax");
 
   result.mesh = evolving.to_triangle_mesh();

@@ -47,6 +47,8 @@ struct RemeshArgs {
   double pin_far = RemeshOptions{}.pin_far_ratio;
   double snap_far = RemeshOptions{}.snap_far_ratio;
   double snap_min_angle = RemeshOptions{}.snap_min_angle_deg;
+  double gap_far = RemeshOptions{}.gap_far_ratio;
+  double gap_min_angle = RemeshOptions{}.gap_min_angle_deg;
   double min_feature_length = 0.0;
   double density_exponent = 2.0;
   bool slice = false;
@@ -90,6 +92,8 @@ int run_remesh(const RemeshArgs& args) {
   options.pin_far_ratio = args.pin_far;
   options.snap_far_ratio = args.snap_far;
   options.snap_min_angle_deg = args.snap_min_angle;
+  options.gap_far_ratio = args.gap_far;
+  options.gap_min_angle_deg = args.gap_min_angle;
   options.min_feature_length = args.min_feature_length;
   options.density_exponent = args.density_exponent;
   options.slice = args.slice;
@@ -258,6 +262,18 @@ Command add_remesh_command(CLI::App& parent) {
       ->check(CLI::NonNegativeNumber);
   app->add_option("--snap-min-angle", args->snap_min_angle,
                   "Error snap: the smallest angle (degrees) the triangles at a snapped vertex must keep")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 59.9));
+  app->add_option(
+         "--gap-far", args->gap_far,
+         "Gap repair: after the polish, triangles whose centroid or an edge midpoint lies farther from the "
+         "input than R edge lengths (output edges spanning a notch or concavity) get one edge flipped or "
+         "one vertex moved towards the input, if that keeps angles of at least --gap-min-angle, folds "
+         "nothing and takes no input vertex farther away; 0 turns it off")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  app->add_option("--gap-min-angle", args->gap_min_angle,
+                  "Gap repair: the smallest angle (degrees) the changed triangles must keep")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 59.9));
   app->add_option("--report", args->report, "Write a JSON report (timings, counts, quality) to this file");

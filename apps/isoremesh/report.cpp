@@ -71,11 +71,12 @@ void print_summary(const RunSummary& s) {
              r.resample.surface_samples, r.resample.old_vertices_removed, r.resample.old_vertices_kept,
              r.resample.budget_removals, r.resample.flips);
   fmt::print(
-      "  relax    {} iterations, {} moves, {} refused, {} flips, {} pinned, {} snapped, last mean step "
+      "  relax    {} iterations, {} moves, {} refused, {} flips, {} pinned, {} snapped, {} gap flips, {} gap "
+      "moves, last mean step "
       "{:.2e} "
       "edge\n",
       r.relax.iterations, r.relax.moves, r.relax.skipped, r.relax.flips, r.relax.pinned, r.relax.snapped,
-      r.relax.mean_step);
+      r.relax.gap_flips, r.relax.gap_moves, r.relax.mean_step);
   std::string phases;
   for (const auto& p : r.relax.phases)
     if (p.seconds > 0.0) phases += fmt::format("{} {:.3f}  ", p.stage, p.seconds);
@@ -176,6 +177,8 @@ void write_json_report(const std::string& path, const RunSummary& s) {
                 {"pinned", r.relax.pinned},
                 {"pin_passes", r.relax.pin_passes},
                 {"snapped", r.relax.snapped},
+                {"gap_flips", r.relax.gap_flips},
+                {"gap_moves", r.relax.gap_moves},
                 {"flips", r.relax.flips},
                 {"last_mean_step_over_edge", r.relax.mean_step},
                 {"relocation", r.relax.relocation == RelocationMethod::patch ? "patch" : "trace"},

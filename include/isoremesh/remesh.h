@@ -87,6 +87,17 @@ struct RemeshOptions {
   //! an edge length. 0 turns it off.
   double snap_far_ratio = 0.25;
   double snap_min_angle_deg = 35.0;  //!< see snap_far_ratio; in [0, 60)
+  //! Gap repair, after the polish: the error snap looks at input vertices far from the result, this
+  //! step at points of the result (triangle centroids and edge midpoints) far from the input, where an
+  //! output edge or triangle spans a notch or concavity of the input narrower than the edge length.
+  //! Farthest first, for at most 0.5% of the vertices, each triangle whose farthest such point lies
+  //! more than this many of its edge lengths from the input gets one edge flipped to the other
+  //! diagonal or one vertex moved towards the input (staying on it), whichever brings it closest, if
+  //! the changed triangles keep angles of at least gap_min_angle_deg, none folds, their largest
+  //! distance drops to less than 0.9 times its value, and no input vertex is taken farther away than
+  //! 0.9 times the repaired distance. 0 turns it off.
+  double gap_far_ratio = 0.25;
+  double gap_min_angle_deg = 35.0;  //!< see gap_far_ratio; in [0, 60)
   //! Patch relocation: the cache memory (MiB) above which the 20% least recently used patches
   //! are evicted (paper: 256). With a shared cache the result can depend on the thread count.
   std::size_t patch_cache_mb = 256;
@@ -126,6 +137,8 @@ struct RelaxReport {
   std::size_t pinned = 0;           //!< vertices moved onto far input vertices and fixed (pin_far_ratio)
   std::size_t pin_passes = 0;       //!< error pin passes run (a pass that finds no far point is the last)
   std::size_t snapped = 0;          //!< vertices moved onto far input vertices at the end (snap_far_ratio)
+  std::size_t gap_flips = 0;        //!< gap repair: edges flipped to bring the result closer to the input
+  std::size_t gap_moves = 0;        //!< gap repair: vertices moved towards the input
   double mean_step = 0.0;           //!< mean move of the last iteration, relative to the mean edge length
   std::size_t feature_movable = 0;  //!< feature vertices free to move along their line (not frozen)
   std::size_t feature_moves = 0;    //!< their moves over all iterations
@@ -136,7 +149,7 @@ struct RelaxReport {
   std::size_t cache_peak_bytes = 0;  //!< patch relocation: the most memory the cache held
   std::size_t patch_failures = 0;    //!< patch relocation: patches that could not be built (vertex stayed)
   //! Wall time of the relaxation's phases, summed over the iterations, in this order: setup,
-  //! lloyd (surface vertex moves), features (moves along feature lines), flips, pins, snap, polish.
+  //! lloyd (surface vertex moves), features (moves along feature lines), flips, pins, snap, polish, gaps.
   //! Together they make up the "relax" stage of RemeshResult::timings.
   std::vector<StageTiming> phases;
 };

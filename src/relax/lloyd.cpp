@@ -21,6 +21,7 @@
 #include "relax/delaunay_pass.h"
 #include "relax/error_pins.h"
 #include "relax/fast_trig.h"
+#include "relax/gap_repair.h"
 #include "relax/ring_flattening.h"
 #include "relax/triangle_guards.h"
 #include "relax/voronoi_cell.h"
@@ -374,6 +375,18 @@ void validate(const EvolvingMesh& e, const ReferenceMesh& r, const RelaxOptions&
     throw InvalidOptions(fmt::format("relax: snap share must lie in [0, 1] (got {})", o.snap_max_share));
   if (!(o.snap_gain > 0.0 && o.snap_gain <= 1.0))
     throw InvalidOptions(fmt::format("relax: snap gain must lie in (0, 1] (got {})", o.snap_gain));
+  if (!(o.gap_far_ratio >= 0.0 && std::isfinite(o.gap_far_ratio)))
+    throw InvalidOptions(fmt::format("relax: gap ratio must be finite and >= 0 (got {})", o.gap_far_ratio));
+  if (!(o.gap_min_angle_deg >= 0.0 && o.gap_min_angle_deg < 60.0))
+    throw InvalidOptions(
+        fmt::format("relax: gap angle must lie in [0, 60) degrees (got {})", o.gap_min_angle_deg));
+  if (!(o.gap_max_share >= 0.0 && o.gap_max_share <= 1.0))
+    throw InvalidOptions(fmt::format("relax: gap share must lie in [0, 1] (got {})", o.gap_max_share));
+  if (!(o.gap_gain > 0.0 && o.gap_gain <= 1.0))
+    throw InvalidOptions(fmt::format("relax: gap gain must lie in (0, 1] (got {})", o.gap_gain));
+  if (!(o.gap_nudge_deg >= 0.0 && o.gap_nudge_deg < 60.0))
+    throw InvalidOptions(
+        fmt::format("relax: gap nudge must lie in [0, 60) degrees (got {})", o.gap_nudge_deg));
   const Index nv = e.mesh.vertices_size();
   if (e.refs.size() != nv || e.positions.size() != nv || e.flags.size() != nv)
     throw InvalidInput(
@@ -918,6 +931,18 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
       if (options.flip_between_iterations) flip();
     }
     stats.seconds_polish = seconds_since(polish_start);
+  }
+  // Gap repair (relax/gap_repair.h): last, so that no Delaunay restoration undoes its flips.
+  if (options.gap_far_ratio > 0.0 && options.iterations > 0) {
+    const auto gaps_start = Clock::now();
+    if (snapped.empty()) snapped.assign(nv, 0);
+    const relaxation::GapStats gaps =
+        relaxation::repair_gaps(mesh, reference, free, snapped, options.gap_far_ratio,
+                                static_cast<std::size_t>(options.gap_max_share * mesh.mesh.num_vertices()),
+                                options.gap_min_angle_deg, options.gap_gain, options.gap_nudge_deg, pool);
+    stats.gap_flips += gaps.flips;
+    stats.gap_moves += gaps.moves;
+    stats.seconds_gaps = seconds_since(gaps_start);
   }
   stats.relocation = relocator->stats();
   return stats;

@@ -88,6 +88,20 @@ struct RelaxOptions {
   //! Measured over seeds 1–5 (README): 1% costs bones→3000 0.4° of Avg∠ for no gain in
   //! Hausdorff, 0.3% leaves the horse's ear tip (seed 1) at 7.4e-3 instead of 6.4e-3.
   double snap_max_share = 0.005;
+  //! Gap repair (relax/gap_repair.h, repair_gaps): after the polish, one pass in which every
+  //! triangle whose centroid or an edge midpoint lies farther from R than this many of its edge
+  //! lengths gets one edge flipped or one vertex moved towards R, whichever brings it closest,
+  //! if the changed triangles keep angles of at least gap_min_angle_deg, none folds, their
+  //! largest distance drops below gap_gain times its value, and no vertex of R is taken farther
+  //! than gap_gain times the repaired distance. At most gap_max_share of the vertex count, the
+  //! farthest first. Snapped vertices do not move. 0 turns it off.
+  double gap_far_ratio = 0.0;
+  double gap_min_angle_deg = 35.0;
+  double gap_gain = 0.9;
+  //! A flip whose triangles fall below gap_min_angle_deg by less than this (degrees) is tried with
+  //! one vertex of its quad moved towards its ring's centroid to lift them above it; 0: off.
+  double gap_nudge_deg = 10.0;
+  double gap_max_share = 0.005;
   //! Called after each iteration with (iterations done, total); return false to stop early.
   std::function<bool(int iteration, int total)> progress;
 };
@@ -103,6 +117,7 @@ struct RelaxStats {
   double seconds_pins = 0;      //!< error pins (finding far input vertices, pinning, their flips)
   double seconds_snap = 0;      //!< the error snap after the last iteration, with its flips
   double seconds_polish = 0;    //!< repair moves after the last iteration
+  double seconds_gaps = 0;      //!< gap repair after the polish
   std::size_t flips = 0;
   std::size_t moves = 0;    //!< vertex updates that changed the surface point
   std::size_t skipped = 0;  //!< free vertices left in place: invalid cell, failed or blocked relocation, fold
@@ -115,6 +130,8 @@ struct RelaxStats {
   std::size_t pinned = 0;           //!< vertices moved onto far input vertices and fixed (pin_far_ratio)
   std::size_t pin_passes = 0;       //!< passes run; a pass that finds no far input vertex is the last
   std::size_t snapped = 0;          //!< vertices moved onto far input vertices at the end (snap_far_ratio)
+  std::size_t gap_flips = 0;        //!< gap repair: edges flipped to bring the result closer to R
+  std::size_t gap_moves = 0;        //!< gap repair: vertices moved towards R
   relaxation::RelocatorStats relocation;  //!< patch cache counters at the end (zero for tracing)
 };
 

@@ -28,6 +28,7 @@ RemeshResult run(const TriangleMesh& input, double ratio, int threads = 0) {
   RemeshOptions options;
   options.target_vertices = 600;
   options.snap_far_ratio = ratio;
+  options.gap_far_ratio = 0.0;  // the snap alone (gap repair moves vertices towards the input too)
   options.threads = threads;
   RemeshResult result = remesh(input, options);
   EXPECT_EQ(result.mesh.num_vertices(), 600u);

@@ -100,8 +100,8 @@ TEST(Remesh, ReportsTheRelaxationPhases) {
     EXPECT_GE(p.seconds, 0.0) << p.stage;
     sum += p.seconds;
   }
-  EXPECT_EQ(names,
-            (std::vector<std::string>{"setup", "lloyd", "features", "flips", "pins", "snap", "polish"}));
+  EXPECT_EQ(names, (std::vector<std::string>{"setup", "lloyd", "features", "flips", "pins", "snap", "polish",
+                                             "gaps"}));
   // The phases are disjoint parts of the stage; the cube's vertices move and its creases flip.
   EXPECT_LE(sum, relax_stage);
   EXPECT_GT(r.relax.phases[1].seconds, 0.0);
