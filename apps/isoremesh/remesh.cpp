@@ -269,7 +269,9 @@ Command add_remesh_command(CLI::App& parent) {
          "Gap repair: after the polish, triangles whose centroid or an edge midpoint lies farther from the "
          "input than R edge lengths (output edges spanning a notch or concavity) get one edge flipped or "
          "one vertex moved towards the input, if that keeps angles of at least --gap-min-angle, folds "
-         "nothing and takes no input vertex farther away; 0 turns it off")
+         "nothing and takes no input vertex farther away; then the same for input vertices the error "
+         "snap could not take and for the centroids of input faces longer than the output edges; 0 "
+         "turns it off")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   app->add_option("--gap-min-angle", args->gap_min_angle,

@@ -92,10 +92,13 @@ struct RemeshOptions {
   //! output edge or triangle spans a notch or concavity of the input narrower than the edge length.
   //! Farthest first, for at most 0.5% of the vertices, each triangle whose farthest such point lies
   //! more than this many of its edge lengths from the input gets one edge flipped to the other
-  //! diagonal or one vertex moved towards the input (staying on it), whichever brings it closest, if
+  //! diagonal or one vertex moved towards the input (staying on it), whichever brings it closest (or,
+  //! failing both, a flip with one vertex of its quad moved towards its ring's centroid), if
   //! the changed triangles keep angles of at least gap_min_angle_deg, none folds, their largest
   //! distance drops to less than 0.9 times its value, and no input vertex is taken farther away than
-  //! 0.9 times the repaired distance. 0 turns it off.
+  //! 0.9 times the repaired distance. The same flips and moves then serve, within the same budget,
+  //! the input points still far from the result: the input vertices the error snap could not
+  //! take and the centroids of input faces longer than the output's mean edge. 0 turns it off.
   double gap_far_ratio = 0.25;
   double gap_min_angle_deg = 35.0;  //!< see gap_far_ratio; in [0, 60)
   //! Patch relocation: the cache memory (MiB) above which the 20% least recently used patches

@@ -401,6 +401,7 @@ SnapStats snap_far_points(EvolvingMesh& e, const ReferenceMesh& r, const std::ve
     if (best == kInvalidIndex) {
       if (failed.empty()) failed_distance = c.distance;
       failed.push_back(p);
+      stats.failed.push_back({i, c.face});
       failed_radius.push_back(c.h);
       continue;
     }

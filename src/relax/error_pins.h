@@ -8,6 +8,7 @@
 // may move only a little, to let the triangles around it relax) while the others relax around it.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
@@ -68,6 +69,8 @@ struct SnapStats {
   std::size_t tries = 0;       //!< moves that passed the shape guard and had their error measured
   std::size_t undone = 0;      //!< snaps undone by `settle`
   std::size_t snapped = 0;     //!< vertices moved onto one of them
+  //! The candidates tried and not snapped, farthest first: (vertex of R, nearest mesh face).
+  std::vector<std::array<Index, 2>> failed;
 };
 
 //! Error snap, one pass (after the last Lloyd iteration): the candidates are those of

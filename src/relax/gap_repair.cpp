@@ -262,7 +262,8 @@ struct Candidate {
 
 GapStats repair_gaps(EvolvingMesh& e, const ReferenceMesh& r, const std::vector<std::uint8_t>& free,
                      const std::vector<std::uint8_t>& locked, double ratio, std::size_t max_repairs,
-                     double min_angle_deg, double gain, double nudge_below_deg, WorkerPool& pool) {
+                     double min_angle_deg, double gain, double nudge_below_deg,
+                     const std::vector<std::array<Index, 2>>& far_input, WorkerPool& pool) {
   GapStats stats;
   HalfedgeMesh& m = e.mesh;
   const Index nf = m.faces_size();
@@ -328,7 +329,7 @@ GapStats repair_gaps(EvolvingMesh& e, const ReferenceMesh& r, const std::vector<
     return a.distance > b.distance || (a.distance == b.distance && a.face < b.face);
   });
   stats.candidates = candidates.size();
-  if (candidates.empty()) return stats;
+  if (candidates.empty() && far_input.empty()) return stats;
 
   SurfaceDescent& descent = descents[0];
   FlipProbe flip_probe(r);
@@ -545,6 +546,162 @@ GapStats repair_gaps(EvolvingMesh& e, const ReferenceMesh& r, const std::vector<
       e.refs[best_vertex] = best_point;
       e.positions[best_vertex] = r.point(best_point);
       ++stats.moves;
+      ++repairs;
+    }
+  }
+
+  // Vertices of R the snap left far from the mesh: the same flips and moves, judged by the
+  // distance of that vertex from the triangles around its nearest face.
+  std::vector<Index> local, fan_faces;
+  // Besides the snap's failures, the centroids of R's faces longer than the mesh's mean edge
+  // that lie far from it: their interior can be far although their corners are near. None on
+  // inputs finer than the mesh (no BVH is built then).
+  struct FarPoint {
+    double distance = 0.0;
+    Vec3 point;
+    Index face = kInvalidIndex;
+  };
+  std::vector<FarPoint> far_points;
+  for (const auto& [i, f] : far_input) far_points.push_back({0.0, r.positions[i], f});
+  {
+    double sum = 0.0;
+    std::size_t count = 0;
+    for (Index f = 0; f < nf; ++f) {
+      if (m.is_deleted_face(f)) continue;
+      const auto v = m.face_vertices(f);
+      sum += mean_edge(triangle_of(e, v[0], v[1], v[2]));
+      ++count;
+    }
+    const double h2 =
+        count > 0 ? (sum / static_cast<double>(count)) * (sum / static_cast<double>(count)) : 0.0;
+    std::vector<Index> large;
+    for (Index g = 0; g < r.num_faces(); ++g) {
+      const Triangle& t = r.faces[g];
+      const Vec3 &a = r.positions[t[0]], &b = r.positions[t[1]], &c = r.positions[t[2]];
+      if (std::max({squared_norm(b - a), squared_norm(c - b), squared_norm(a - c)}) <= h2) continue;
+      if (r.feature[face_edge(g, 0)] || r.feature[face_edge(g, 1)] || r.feature[face_edge(g, 2)]) continue;
+      large.push_back(g);
+    }
+    if (!large.empty()) {
+      TriangleMesh current;
+      current.positions = e.positions;
+      std::vector<Index> face_of_triangle;
+      for (Index f = 0; f < nf; ++f) {
+        if (m.is_deleted_face(f)) continue;
+        const auto t = m.face_vertices(f);
+        current.faces.push_back({t[0], t[1], t[2]});
+        face_of_triangle.push_back(f);
+      }
+      const TriangleBvh bvh(current);
+      Index hint = kInvalidIndex;
+      for (const Index g : large) {
+        const Triangle& t = r.faces[g];
+        const Vec3 centroid = (r.positions[t[0]] + r.positions[t[1]] + r.positions[t[2]]) / 3.0;
+        const TriangleBvh::Hit hit = bvh.closest(centroid, hint);
+        hint = hit.face;
+        const Index f = face_of_triangle[hit.face];
+        const auto v = m.face_vertices(f);
+        if (hit.distance > ratio * mean_edge(triangle_of(e, v[0], v[1], v[2])))
+          far_points.push_back({hit.distance, centroid, f});
+      }
+    }
+  }
+  std::stable_sort(far_points.begin(), far_points.end(),
+                   [](const FarPoint& a, const FarPoint& b) { return a.distance > b.distance; });
+  for (const FarPoint& candidate : far_points) {
+    const Index f = candidate.face;
+    if (repairs >= max_repairs) break;
+    if (m.is_deleted_face(f)) continue;
+    const Vec3& p = candidate.point;
+    const auto fv = m.face_vertices(f);
+    local.clear();
+    for (const Index u : fv)
+      m.for_each_outgoing(u, [&](Index hh) {
+        if (m.face(hh) != HalfedgeMesh::kInvalid) local.push_back(m.face(hh));
+      });
+    std::sort(local.begin(), local.end());
+    local.erase(std::unique(local.begin(), local.end()), local.end());
+    // p's squared distance from the local triangles, with `skip` left out and `extra` added.
+    auto distance2 = [&](const std::vector<Index>& skip, const std::vector<Tri>& extra) {
+      double d = std::numeric_limits<double>::infinity();
+      for (const Index g : local) {
+        if (std::find(skip.begin(), skip.end(), g) != skip.end()) continue;
+        const auto gv = m.face_vertices(g);
+        d = std::min(d, squared_norm(closest_point_on_triangle(p, e.positions[gv[0]], e.positions[gv[1]],
+                                                               e.positions[gv[2]]) -
+                                     p));
+      }
+      for (const Tri& t : extra)
+        d = std::min(d, squared_norm(closest_point_on_triangle(p, t.x[0], t.x[1], t.x[2]) - p));
+      return d;
+    };
+    const double d2 = distance2({}, {});
+    const Tri t = triangle_of(e, fv[0], fv[1], fv[2]);
+    if (!(d2 > ratio * ratio * mean_edge(t) * mean_edge(t))) continue;
+    allowed2 = gain * gain * d2;
+    near2 = 0.25 * gain * gain * ratio * ratio * mean_edge(t) * mean_edge(t);
+    double best = allowed2;
+    Index best_flip = HalfedgeMesh::kInvalid;
+    Index best_vertex = kInvalidIndex;
+    SurfacePoint best_point;
+    const Index h0 = m.face_halfedge(f);
+    for (Index h = h0, k = 0; k < 3; h = m.next(h), ++k) {
+      if (m.is_boundary_edge(h) || m.is_feature_edge(h) || !m.is_flip_ok(h)) continue;
+      const Index o = HalfedgeMesh::opposite(h);
+      const Index a = m.from_vertex(h), b = m.to_vertex(h), cc = m.to_vertex(m.next(h)),
+                  dd = m.to_vertex(m.next(o));
+      before = {triangle_of(e, a, b, cc), triangle_of(e, b, a, dd)};
+      after = {triangle_of(e, a, dd, cc), triangle_of(e, dd, b, cc)};
+      if (!acceptable(after[0]) || !acceptable(after[1])) continue;
+      const double reach = distance2({f, m.face(o)}, after);
+      if (!(reach < best) || !(worst_of(after) < allowed2) || !flip_keeps_input(h)) continue;
+      best = reach;
+      best_flip = h;
+    }
+    const Vec3 q = closest_point_on_triangle(p, t.x[0], t.x[1], t.x[2]);
+    const std::array<double, 3> weight = barycentric(q, t.x[0], t.x[1], t.x[2]);
+    const Vec3 offset = p - q;
+    for (std::size_t k = 0; k < 3; ++k) {
+      const Index v = fv[k];
+      if (!free[v] || locked[v] || !(weight[k] > 0.0) || m.is_boundary_vertex(v)) continue;
+      ring.clear();
+      m.for_each_outgoing(v, [&](Index hh) { ring.push_back(m.to_vertex(hh)); });
+      const std::size_t n = ring.size();
+      if (n < 3) continue;
+      before.clear();
+      fan_faces.clear();
+      m.for_each_outgoing(v, [&](Index hh) { fan_faces.push_back(m.face(hh)); });
+      for (std::size_t j = 0; j < n; ++j) before.push_back(triangle_of(e, v, ring[j], ring[(j + 1) % n]));
+      for (const double scale : {1.0, std::min(1.0 / weight[k], kMaxWeightGain)}) {
+        const SurfaceDescent::Result hit = descent.nearest(e.positions[v] + scale * offset, e.refs[v].face);
+        const Vec3 y = hit.position;
+        after = before;
+        bool ok = true;
+        for (std::size_t j = 0; j < n && ok; ++j) {
+          after[j].x[0] = y;
+          after[j].face[0] = hit.point.face;
+          ok = acceptable(after[j]) &&
+               dot(cross(after[j].x[1] - y, after[j].x[2] - y),
+                   cross(before[j].x[1] - before[j].x[0], before[j].x[2] - before[j].x[0])) > 0.0;
+        }
+        if (!ok) continue;
+        const double reach = distance2(fan_faces, after);
+        if (!(reach < best) || !(worst_of(after) < allowed2)) continue;
+        if (!(move_probe.worst_increase(e, v, y, hit.point.face) < allowed2)) continue;
+        best = reach;
+        best_flip = HalfedgeMesh::kInvalid;
+        best_vertex = v;
+        best_point = hit.point;
+      }
+    }
+    if (best_flip != HalfedgeMesh::kInvalid) {
+      m.flip(best_flip);
+      ++stats.input_flips;
+      ++repairs;
+    } else if (best_vertex != kInvalidIndex) {
+      e.refs[best_vertex] = best_point;
+      e.positions[best_vertex] = r.point(best_point);
+      ++stats.input_moves;
       ++repairs;
     }
   }

@@ -11,6 +11,7 @@
 // vertex of R farther from the result than `gain` times the repaired distance.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -45,9 +46,11 @@ class SurfaceDescent {
 };
 
 struct GapStats {
-  std::size_t candidates = 0;  //!< triangles farther than the limit from R
-  std::size_t flips = 0;       //!< edges flipped to the other diagonal
-  std::size_t moves = 0;       //!< vertices moved towards R
+  std::size_t candidates = 0;   //!< triangles farther than the limit from R
+  std::size_t flips = 0;        //!< edges flipped to the other diagonal
+  std::size_t moves = 0;        //!< vertices moved towards R
+  std::size_t input_flips = 0;  //!< flips for far vertices of R (far_input)
+  std::size_t input_moves = 0;  //!< moves for far vertices of R (far_input)
 };
 
 //! One pass. A triangle of the mesh is a candidate if its centroid or one of its edge midpoints
@@ -68,6 +71,7 @@ struct GapStats {
 GapStats repair_gaps(EvolvingMesh& mesh, const ReferenceMesh& reference,
                      const std::vector<std::uint8_t>& free, const std::vector<std::uint8_t>& locked,
                      double ratio, std::size_t max_repairs, double min_angle_deg, double gain,
-                     double nudge_below_deg, WorkerPool& pool);
+                     double nudge_below_deg, const std::vector<std::array<Index, 2>>& far_input,
+                     WorkerPool& pool);
 
 }  // namespace isoremesh::relaxation

@@ -690,6 +690,7 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
   // triangle at the vertex and at the neighbours keeps snap_min_angle_deg. Snapped vertices
   // stay where they are from then on (a zero tether).
   std::vector<std::uint8_t> snapped;
+  std::vector<std::array<Index, 2>> unsnapped;  // the snap's failures, for the gap repair
   auto run_snap = [&] {
     snapped.assign(nv, 0);
     const HalfedgeMesh& m = mesh.mesh;
@@ -760,6 +761,7 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
           static_cast<std::size_t>(options.snap_max_share * mesh.mesh.num_vertices()),
           options.snap_move_angle_deg, options.snap_gain, settle, pool);
       stats.snapped += snap.snapped;
+      unsnapped = snap.failed;
       if (snap.snapped == 0) break;
       if (options.flip_between_iterations) stats.seconds_flips += flip();
     }
@@ -936,12 +938,12 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
   if (options.gap_far_ratio > 0.0 && options.iterations > 0) {
     const auto gaps_start = Clock::now();
     if (snapped.empty()) snapped.assign(nv, 0);
-    const relaxation::GapStats gaps =
-        relaxation::repair_gaps(mesh, reference, free, snapped, options.gap_far_ratio,
-                                static_cast<std::size_t>(options.gap_max_share * mesh.mesh.num_vertices()),
-                                options.gap_min_angle_deg, options.gap_gain, options.gap_nudge_deg, pool);
-    stats.gap_flips += gaps.flips;
-    stats.gap_moves += gaps.moves;
+    const relaxation::GapStats gaps = relaxation::repair_gaps(
+        mesh, reference, free, snapped, options.gap_far_ratio,
+        static_cast<std::size_t>(options.gap_max_share * mesh.mesh.num_vertices()), options.gap_min_angle_deg,
+        options.gap_gain, options.gap_nudge_deg, unsnapped, pool);
+    stats.gap_flips += gaps.flips + gaps.input_flips;
+    stats.gap_moves += gaps.moves + gaps.input_moves;
     stats.seconds_gaps = seconds_since(gaps_start);
   }
   stats.relocation = relocator->stats();

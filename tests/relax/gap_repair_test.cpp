@@ -21,6 +21,7 @@
 #include "relax/triangle_guards.h"
 #include "relax/worker_pool.h"
 #include "resample/resample.h"
+#include "support/spiky_sphere.h"
 
 namespace isoremesh {
 namespace {
@@ -116,7 +117,7 @@ TEST(GapRepair, BringsTheFarthestPointsCloserWithinTheGuards) {
   std::vector<std::uint8_t> locked(s.mesh.mesh.vertices_size(), 0);
   relaxation::WorkerPool pool(1);
   const relaxation::GapStats stats = relaxation::repair_gaps(s.mesh, s.reference, all_free(s.mesh), locked,
-                                                             kRatio, 1000, kAngle, kGain, kNudge, pool);
+                                                             kRatio, 1000, kAngle, kGain, kNudge, {}, pool);
   EXPECT_GT(stats.candidates, 0u);
   ASSERT_GT(stats.flips + stats.moves, 0u);
   EXPECT_LT(farthest_sample(s.mesh, input), far_before);
@@ -153,13 +154,57 @@ TEST(GapRepair, BringsTheFarthestPointsCloserWithinTheGuards) {
     }
 }
 
+// Relaxed without pins, snap or gap repair, the spiky sphere's cone tips lie far from the mesh.
+// Given as far_input (with their nearest faces), they come closer.
+TEST(GapRepair, BringsTheMeshCloserToFarInputVertices) {
+  Scene s{test::spiky_sphere(), {}, {}};
+  s.reference = preprocess(s.input, {}, "spiky sphere");
+  ResampleOptions resample_options;
+  resample_options.target_vertices = 600;
+  s.mesh = resample(s.reference, resample_options);
+  RelaxOptions relax_options;
+  relax_options.threads = 1;
+  relax(s.mesh, s.reference, relax_options);
+  const EvolvingMesh before = s.mesh;
+  const HalfedgeMesh& m = s.mesh.mesh;
+  TriangleMesh current;
+  current.positions = s.mesh.positions;
+  std::vector<Index> face_of_triangle;
+  for (Index f = 0; f < m.faces_size(); ++f) {
+    if (m.is_deleted_face(f)) continue;
+    const auto t = m.face_vertices(f);
+    current.faces.push_back({t[0], t[1], t[2]});
+    face_of_triangle.push_back(f);
+  }
+  const TriangleBvh bvh(current);
+  std::vector<std::array<Index, 2>> far_input;
+  double far_before = 0.0;
+  for (Index i = 0; i < s.reference.num_vertices(); ++i) {
+    const TriangleBvh::Hit hit = bvh.closest(s.reference.positions[i]);
+    far_before = std::max(far_before, hit.distance);
+    if (hit.distance > 0.03) far_input.push_back({i, face_of_triangle[hit.face]});
+  }
+  ASSERT_FALSE(far_input.empty());
+  std::vector<std::uint8_t> locked(m.vertices_size(), 0);
+  relaxation::WorkerPool pool(1);
+  const relaxation::GapStats stats = relaxation::repair_gaps(
+      s.mesh, s.reference, all_free(s.mesh), locked, 0.2, 1000, kAngle, kGain, kNudge, far_input, pool);
+  ASSERT_GT(stats.input_flips + stats.input_moves, 0u);
+  const std::vector<double> d_after = distances(s.mesh, s.reference);
+  EXPECT_LT(*std::max_element(d_after.begin(), d_after.end()), far_before);
+  EXPECT_EQ(m.num_vertices(), before.mesh.num_vertices());
+  EXPECT_EQ(m.num_faces(), before.mesh.num_faces());
+  for (Index v = 0; v < m.vertices_size(); ++v)
+    EXPECT_TRUE(s.mesh.positions[v] == s.reference.point(s.mesh.refs[v]));
+}
+
 TEST(GapRepair, LockedAndFixedVerticesStay) {
   Scene s = relaxed_pitted_sphere();
   const EvolvingMesh before = s.mesh;
   std::vector<std::uint8_t> locked(s.mesh.mesh.vertices_size(), 1);
   relaxation::WorkerPool pool(1);
   const relaxation::GapStats stats = relaxation::repair_gaps(s.mesh, s.reference, all_free(s.mesh), locked,
-                                                             kRatio, 1000, kAngle, kGain, kNudge, pool);
+                                                             kRatio, 1000, kAngle, kGain, kNudge, {}, pool);
   EXPECT_EQ(stats.moves, 0u);
   EXPECT_EQ(s.mesh.positions, before.positions);
 }
@@ -171,9 +216,9 @@ TEST(GapRepair, SameResultForAnyThreadCount) {
   std::vector<std::uint8_t> locked(one.mesh.mesh.vertices_size(), 0);
   relaxation::WorkerPool pool_one(1), pool_two(2);
   relaxation::repair_gaps(one.mesh, one.reference, all_free(one.mesh), locked, kRatio, 1000, kAngle, kGain,
-                          kNudge, pool_one);
+                          kNudge, {}, pool_one);
   relaxation::repair_gaps(two.mesh, two.reference, all_free(two.mesh), locked, kRatio, 1000, kAngle, kGain,
-                          kNudge, pool_two);
+                          kNudge, {}, pool_two);
   EXPECT_EQ(one.mesh.positions, two.mesh.positions);
   EXPECT_EQ(one.mesh.mesh.triangles(), two.mesh.mesh.triangles());
 }
