@@ -417,9 +417,10 @@ GapStats repair_gaps(EvolvingMesh& e, const ReferenceMesh& r, const std::vector<
       before = {triangle_of(e, a, b, cc), triangle_of(e, b, a, dd)};
       after = {triangle_of(e, a, dd, cc), triangle_of(e, dd, b, cc)};
       if (!acceptable(after[0]) || !acceptable(after[1])) continue;
-      const double old_worst = worst_of(before);
+      // `before` holds the candidate, so its largest squared distance is at least d2 and
+      // new_worst < best <= gain² d2 implies the gain over it.
       const double new_worst = worst_of(after);
-      if (!(new_worst < gain * gain * old_worst) || !(new_worst < best)) continue;
+      if (!(new_worst < best)) continue;
       if (!flip_keeps_input(h)) continue;
       best = new_worst;
       best_flip = h;
@@ -437,7 +438,6 @@ GapStats repair_gaps(EvolvingMesh& e, const ReferenceMesh& r, const std::vector<
       if (n < 3 || m.is_boundary_vertex(v)) continue;
       before.clear();
       for (std::size_t j = 0; j < n; ++j) before.push_back(triangle_of(e, v, ring[j], ring[(j + 1) % n]));
-      const double old_worst = worst_of(before);
       for (const double scale : {1.0, std::min(1.0 / far.weight[k], kMaxWeightGain)}) {
         const Vec3 goal = e.positions[v] + scale * offset;
         const SurfaceDescent::Result hit = descent.nearest(goal, e.refs[v].face);
@@ -452,8 +452,8 @@ GapStats repair_gaps(EvolvingMesh& e, const ReferenceMesh& r, const std::vector<
                    cross(before[j].x[1] - before[j].x[0], before[j].x[2] - before[j].x[0])) > 0.0;
         }
         if (!ok) continue;
-        const double new_worst = worst_of(after);
-        if (!(new_worst < gain * gain * old_worst) || !(new_worst < best)) continue;
+        const double new_worst = worst_of(after);  // the fan holds the candidate (see the flips)
+        if (!(new_worst < best)) continue;
         if (!(move_probe.worst_increase(e, v, y, hit.point.face) < allowed2)) continue;
         best = new_worst;
         best_flip = HalfedgeMesh::kInvalid;
@@ -476,9 +476,8 @@ GapStats repair_gaps(EvolvingMesh& e, const ReferenceMesh& r, const std::vector<
       after = {triangle_of(e, a, dd, cc), triangle_of(e, dd, b, cc)};
       if (acceptable(after[0]) && acceptable(after[1])) continue;  // tried above
       if (!roughly_acceptable(after[0]) || !roughly_acceptable(after[1])) continue;
-      const double old_worst = worst_of(before);
-      const double new_worst = worst_of(after);
-      if (!(new_worst < gain * gain * old_worst) || !(new_worst < allowed2) || !flip_keeps_input(h)) continue;
+      const double new_worst = worst_of(after);  // `before` holds the candidate (see above)
+      if (!(new_worst < allowed2) || !flip_keeps_input(h)) continue;
       m.flip(h);  // now h joins cc and dd
       const Index pair[2] = {m.face(h), m.face(HalfedgeMesh::opposite(h))};
       for (const Index q : {a, b, cc, dd}) {
