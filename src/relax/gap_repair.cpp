@@ -464,10 +464,14 @@ GapStats repair_gaps(EvolvingMesh& e, const ReferenceMesh& r, const std::vector<
 
     // A flip that would leave an angle a little below the floor, with one vertex of the quad
     // then moved towards the centroid of its ring to lift the angles above it.
+    // The edges of the candidate as directed half-edges, taken before any trial flip (a flip and
+    // its undo keep every other half-edge of the quad's boundary, but may renumber the faces).
     bool nudged = false;
-    for (Index h = h0, k = 0;
+    const std::array<Index, 3> edges{h0, m.next(h0), m.next(m.next(h0))};
+    for (std::size_t k = 0;
          k < 3 && nudge && best_flip == HalfedgeMesh::kInvalid && best_vertex == kInvalidIndex && !nudged;
-         h = m.next(h), ++k) {
+         ++k) {
+      const Index h = edges[k];
       if (m.is_boundary_edge(h) || m.is_feature_edge(h) || !m.is_flip_ok(h)) continue;
       const Index o = HalfedgeMesh::opposite(h);
       const Index a = m.from_vertex(h), b = m.to_vertex(h), cc = m.to_vertex(m.next(h)),
