@@ -45,7 +45,14 @@ void report_progress(const RemeshOptions& options, std::string_view stage, doubl
 RemeshResult remesh(const TriangleMesh& input, const RemeshOptions& options) {
   if (options.target_vertices == 0) throw InvalidOptions("the target vertex count must be positive");
   if (options.iterations < 0) throw InvalidOptions("the number of Lloyd iterations must not be negative");
-  if (!(options.feature_tolerance >= 0.0)) throw InvalidOptions("the feature tolerance must be non-negative");
+  if (!(options.feature_tolerance >= 0.0) && options.feature_tolerance != kFeatureToleranceAuto)
+    throw InvalidOptions("the feature tolerance must be non-negative");
+  const bool auto_tolerance =
+      options.feature_tolerance == kFeatureToleranceAuto && options.feature_angle_deg >= 0.0;
+  const double feature_tolerance = options.feature_tolerance != kFeatureToleranceAuto
+                                       ? options.feature_tolerance
+                                   : options.feature_angle_deg >= 0.0 ? kDefaultFeatureTolerance
+                                                                      : 0.0;
   if (!(options.density_exponent >= 0.0)) throw InvalidOptions("the density exponent must be non-negative");
   if (options.slice && !(options.slice_spacing > 0.0 && std::isfinite(options.slice_spacing)))
     throw InvalidOptions("the slicing grid spacing must be positive");
@@ -79,8 +86,10 @@ RemeshResult remesh(const TriangleMesh& input, const RemeshOptions& options) {
   preprocess_options.features.user_edges = options.feature_edges;
   preprocess_options.features.corner_angle_deg = options.corner_angle_deg;
   // With a feature tolerance, kinks that no spacing can round within it become corners (samples).
-  if (options.feature_tolerance > 0.0 && options.corner_angle_deg < 0.0)
+  if (feature_tolerance > 0.0 && options.corner_angle_deg < 0.0) {
     preprocess_options.features.corner_angle_deg = kToleranceKinkAngleDeg;
+    preprocess_options.features.corner_min_sector_deg = kToleranceKinkMinSectorDeg;
+  }
   preprocess_options.features.min_backbone_length = options.min_feature_length;
   preprocess_options.density = options.density;
   if (user_density) {
@@ -98,12 +107,15 @@ RemeshResult remesh(const TriangleMesh& input, const RemeshOptions& options) {
   }
   SliceStats slice_stats;
   ReferenceMesh reference = preprocess(mesh, preprocess_options, options.input_name, &slice_stats);
-  if (options.feature_tolerance > 0.0) {
+  std::vector<std::uint8_t> chord_backbones;
+  if (feature_tolerance > 0.0) {
     FeatureGradingOptions grading;
     grading.target_vertices = options.target_vertices;
-    grading.tolerance = options.feature_tolerance * reference.bbox_diagonal;
+    grading.tolerance = feature_tolerance * reference.bbox_diagonal;
     grading.max_turn_deg = kToleranceKinkAngleDeg;
-    grade_density_at_features(reference, grading);
+    if (auto_tolerance) grading.trigger = kAutoFeatureTrigger * reference.bbox_diagonal;
+    FeatureGradingStats graded = grade_density_at_features(reference, grading);
+    if (grading.trigger > 0.0) chord_backbones = std::move(graded.refined_backbones);
   }
   if (options.slice) {
     // The density statistics stay over the input's vertices, not the interpolated cut points.
@@ -133,7 +145,8 @@ RemeshResult remesh(const TriangleMesh& input, const RemeshOptions& options) {
   ResampleOptions resample_options;
   resample_options.target_vertices = options.target_vertices;
   resample_options.seed = options.seed;
-  resample_options.feature_chord_tolerance = options.feature_tolerance;
+  resample_options.feature_chord_tolerance = feature_tolerance;
+  resample_options.feature_chord_backbones = std::move(chord_backbones);
   resample_options.sampler = density_sampler(reference, NonuniformMethod::inversion);
   EvolvingMesh evolving = resample(reference, resample_options, &result.resample);
   result.resample.backbones = reference.skeleton.backbones.size();

@@ -5,7 +5,9 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <exception>
 #include <fstream>
 #include <future>
 #include <nlohmann/json.hpp>
@@ -188,14 +190,33 @@ Command add_remesh_command(CLI::App& parent) {
                   "boundaries are always kept")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
-  app->add_option(
-         "--feature-tolerance", args->feature_tolerance,
+  app->add_option_function<std::string>(
+         "--feature-tolerance",
+         [args](const std::string& value) {
+           if (value == "off") {
+             args->feature_tolerance = 0.0;
+             return;
+           }
+           double t = -1.0;
+           std::size_t used = 0;
+           try {
+             t = std::stod(value, &used);
+           } catch (const std::exception&) {
+             used = 0;
+           }
+           if (used != value.size() || !(t >= 0.0) || !std::isfinite(t))
+             throw CLI::ValidationError("--feature-tolerance",
+                                        "expects a non-negative number or 'off': " + value);
+           args->feature_tolerance = t;
+         },
          "Sample feature lines more densely where they bend (tight arcs, small holes), so that they deviate "
-         "from the input's by at most this fraction of the bounding-box diagonal, with the surface next to "
-         "them refined to match and graded out; turns of more than 60 degrees become corners unless "
-         "--corner-angle is given (0: uniform spacing as in the paper; 0.0008 meets 1e-3 on fandisk)")
-      ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+         "from the input's by at most T, a fraction of the bounding-box diagonal, with the surface next to "
+         "them refined to match and graded out; turns of more than 60 degrees become corners where the "
+         "surface on both sides keeps at least 30 degrees, unless --corner-angle is given. Default with "
+         "--features: 0.0008 on the lines that uniform spacing would cut by more than 0.002 (small holes), "
+         "the others as in the paper; a value given applies to all lines; 0 or 'off': uniform spacing as in "
+         "the paper")
+      ->type_name("T|off");
   app->add_option(
          "--feature-edges", args->feature_edges,
          "Also keep these edges as features: a text file with one edge per line as two 0-based input "

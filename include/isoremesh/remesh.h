@@ -37,6 +37,17 @@ enum class FeatureRelaxation {
 //! With RemeshOptions::feature_tolerance, feature lines turning by more than this (degrees) at a
 //! vertex get a corner there unless corner_angle_deg is given.
 inline constexpr double kToleranceKinkAngleDeg = 60.0;
+//! ... but only where the surface angle at the vertex on each side of the line is at least this
+//! (degrees): a corner inside a narrower wedge leaves a triangle with an angle below it.
+inline constexpr double kToleranceKinkMinSectorDeg = 30.0;
+//! RemeshOptions::feature_tolerance's default: kDefaultFeatureTolerance when crease detection is
+//! on (feature_angle_deg >= 0), off otherwise.
+inline constexpr double kFeatureToleranceAuto = -1.0;
+//! The automatic feature tolerance, a fraction of the bounding-box diagonal.
+inline constexpr double kDefaultFeatureTolerance = 0.0008;
+//! ... applied only to the feature lines that the uniform spacing would cut by more than this
+//! fraction of the diagonal somewhere (small holes, tight arcs), all along those lines.
+inline constexpr double kAutoFeatureTrigger = 0.002;
 
 struct RemeshOptions {
   std::size_t target_vertices = 0;  //!< N, the exact vertex count of the result (required)
@@ -59,12 +70,12 @@ struct RemeshOptions {
   //! Feature lines are sampled more densely where they bend (tight arcs, small holes), so that
   //! the output's feature chain stays within this fraction of the bounding-box diagonal of the
   //! input's; the density of the surface next to them is raised to match, fading out with a
-  //! bounded gradation (the triangles there stay well shaped). Feature vertices turning by more
-  //! than kToleranceKinkAngleDeg become corners unless corner_angle_deg is set (no spacing rounds
-  //! a kink within a tolerance). 0: uniform spacing along features, as in the paper. Off by
-  //! default: it costs triangle quality where features lie closer than the edge length (README,
-  //! "Feature tolerance").
-  double feature_tolerance = 0.0;
+  //! bounded gradation. Feature vertices turning by more than kToleranceKinkAngleDeg become
+  //! corners where both wedges keep kToleranceKinkMinSectorDeg, unless corner_angle_deg is set.
+  //! 0: uniform spacing along features, as in the paper. kFeatureToleranceAuto (the default):
+  //! with crease detection on, kDefaultFeatureTolerance on the lines uniform spacing would cut by
+  //! more than kAutoFeatureTrigger, off otherwise (README, "Feature tolerance").
+  double feature_tolerance = kFeatureToleranceAuto;
   RelocationMethod relocation = RelocationMethod::trace;  //!< see RelocationMethod
   //! Whether and how feature vertices move along their input feature line (they always stay
   //! exactly on it, in order, and corners never move). `surface` is the default because it gives

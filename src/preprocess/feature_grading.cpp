@@ -72,69 +72,80 @@ FeatureGradingStats grade_density_at_features(ReferenceMesh& r, const FeatureGra
     Index vertex;
     double ratio;
   };
-  std::vector<Source> sources;
-  const double mass0 = mass_of(base);
-  for (const Backbone& bb : skeleton.backbones) {
-    const std::size_t m = bb.vertices.size();
-    if (m < 3) continue;
-    Polyline line;
-    line.closed = bb.closed;
-    for (Index v : bb.vertices) line.points.push_back(r.positions[v]);
-    if (bb.closed) line.points.push_back(r.positions[bb.vertices.front()]);
-    line.length.assign(line.points.size(), 0.0);
-    for (std::size_t k = 1; k < line.points.size(); ++k)
-      line.length[k] = line.length[k - 1] + distance(line.points[k - 1], line.points[k]);
-    if (!(line.total() > 0.0)) continue;
-    // Kinks split the windows: their arc positions, ascending (closed lines wrap around).
-    std::vector<double> barriers;
-    std::vector<std::uint8_t> kink(m, 0);
-    for (std::size_t k = 0; k < m; ++k) {
-      if (!bb.closed && (k == 0 || k + 1 == m)) continue;
-      const Vec3& a = r.positions[bb.vertices[(k + m - 1) % m]];
-      const Vec3& b = r.positions[bb.vertices[(k + 1) % m]];
-      if (turn_angle(a, r.positions[bb.vertices[k]], b) > max_turn) {
-        kink[k] = 1;
-        barriers.push_back(line.length[k]);
-      }
-    }
-    for (std::size_t k = 0; k < m; ++k) {
-      if ((!bb.closed && (k == 0 || k + 1 == m)) || kink[k]) continue;
-      const Index v = bb.vertices[k];
-      const double s = line.length[k];
-      // The window [s - lo, s + hi] allowed around s.
-      double lo = bb.closed ? 0.5 * line.total() : s, hi = bb.closed ? 0.5 * line.total() : line.total() - s;
-      for (double x : barriers) {
-        for (double shift : {-line.total(), 0.0, line.total()}) {
-          if (!bb.closed && shift != 0.0) continue;
-          const double d = x + shift - s;
-          if (d > 0.0) hi = std::min(hi, d);
-          if (d < 0.0) lo = std::min(lo, -d);
+  // Sources at the spacing of a density of mass `mass`; `refined` flags their backbones.
+  auto find_sources = [&](double mass, std::vector<Source>& sources, std::vector<std::uint8_t>& refined) {
+    sources.clear();
+    refined.assign(skeleton.backbones.size(), 0);
+    for (std::size_t line_id = 0; line_id < skeleton.backbones.size(); ++line_id) {
+      const Backbone& bb = skeleton.backbones[line_id];
+      const std::size_t m = bb.vertices.size();
+      const std::size_t first_source = sources.size();
+      double worst = 0.0;
+      if (m < 3) continue;
+      Polyline line;
+      line.closed = bb.closed;
+      for (Index v : bb.vertices) line.points.push_back(r.positions[v]);
+      if (bb.closed) line.points.push_back(r.positions[bb.vertices.front()]);
+      line.length.assign(line.points.size(), 0.0);
+      for (std::size_t k = 1; k < line.points.size(); ++k)
+        line.length[k] = line.length[k - 1] + distance(line.points[k - 1], line.points[k]);
+      if (!(line.total() > 0.0)) continue;
+      // Kinks split the windows: their arc positions, ascending (closed lines wrap around).
+      std::vector<double> barriers;
+      std::vector<std::uint8_t> kink(m, 0);
+      for (std::size_t k = 0; k < m; ++k) {
+        if (!bb.closed && (k == 0 || k + 1 == m)) continue;
+        const Vec3& a = r.positions[bb.vertices[(k + m - 1) % m]];
+        const Vec3& b = r.positions[bb.vertices[(k + 1) % m]];
+        if (turn_angle(a, r.positions[bb.vertices[k]], b) > max_turn) {
+          kink[k] = 1;
+          barriers.push_back(line.length[k]);
         }
       }
-      auto chord_error = [&](double w) {
-        auto wrap = [&](double x) {
-          if (!bb.closed) return std::clamp(x, 0.0, line.total());
-          x = std::fmod(x, line.total());
-          return x < 0.0 ? x + line.total() : x;
+      for (std::size_t k = 0; k < m; ++k) {
+        if ((!bb.closed && (k == 0 || k + 1 == m)) || kink[k]) continue;
+        const Index v = bb.vertices[k];
+        const double s = line.length[k];
+        // The window [s - lo, s + hi] allowed around s.
+        double lo = bb.closed ? 0.5 * line.total() : s,
+               hi = bb.closed ? 0.5 * line.total() : line.total() - s;
+        for (double x : barriers) {
+          for (double shift : {-line.total(), 0.0, line.total()}) {
+            if (!bb.closed && shift != 0.0) continue;
+            const double d = x + shift - s;
+            if (d > 0.0) hi = std::min(hi, d);
+            if (d < 0.0) lo = std::min(lo, -d);
+          }
+        }
+        auto chord_error = [&](double w) {
+          auto wrap = [&](double x) {
+            if (!bb.closed) return std::clamp(x, 0.0, line.total());
+            x = std::fmod(x, line.total());
+            return x < 0.0 ? x + line.total() : x;
+          };
+          const Vec3 a = line.at(wrap(s - std::min(0.5 * w, lo)));
+          const Vec3 b = line.at(wrap(s + std::min(0.5 * w, hi)));
+          return point_segment_distance(r.positions[v], a, b);
         };
-        const Vec3 a = line.at(wrap(s - std::min(0.5 * w, lo)));
-        const Vec3 b = line.at(wrap(s + std::min(0.5 * w, hi)));
-        return point_segment_distance(r.positions[v], a, b);
-      };
-      const double h = spacing(mass0, base[v]);
-      if (chord_error(h) <= options.tolerance) continue;
-      double good = min_ratio, bad = 1.0;
-      if (chord_error(min_ratio * h) <= options.tolerance) {
-        for (int it = 0; it < 30; ++it) {
-          const double mid = 0.5 * (good + bad);
-          (chord_error(mid * h) <= options.tolerance ? good : bad) = mid;
+        const double h = spacing(mass, base[v]);
+        const double error = chord_error(h);
+        worst = std::max(worst, error);
+        if (error <= options.tolerance) continue;
+        double good = min_ratio, bad = 1.0;
+        if (chord_error(min_ratio * h) <= options.tolerance) {
+          for (int it = 0; it < 30; ++it) {
+            const double mid = 0.5 * (good + bad);
+            (chord_error(mid * h) <= options.tolerance ? good : bad) = mid;
+          }
         }
+        sources.push_back({v, good});
       }
-      sources.push_back({v, good});
+      if (worst > options.trigger && sources.size() > first_source)
+        refined[line_id] = 1;
+      else
+        sources.resize(first_source);
     }
-  }
-  if (sources.empty()) return stats;
-  stats.sources = sources.size();
+  };
 
   // Undirected edges of R per vertex (CSR; interior edges appear twice, which is harmless).
   std::vector<Index> offset(nv + 1, 0);
@@ -151,45 +162,72 @@ FeatureGradingStats grade_density_at_features(ReferenceMesh& r, const FeatureGra
       }
   }
 
-  // The graded sizing field min over sources of (allowed spacing + gradation · distance), where
-  // it is below the budget spacing. The budget stays N: raising the density somewhere makes the
-  // rest a little coarser, so the field gives the shape of the density, not absolute spacings.
-  std::vector<double> size(nv, std::numeric_limits<double>::infinity());
-  double h_max = 0.0;
-  for (Index v = 0; v < nv; ++v) h_max = std::max(h_max, spacing(mass0, base[v]));
-  using Entry = std::pair<double, Index>;
-  std::priority_queue<Entry, std::vector<Entry>, std::greater<>> queue;
-  for (const Source& src : sources) {
-    const double s0 = src.ratio * spacing(mass0, base[src.vertex]);
-    if (s0 < size[src.vertex]) {
-      size[src.vertex] = s0;
-      queue.push({s0, src.vertex});
-    }
-  }
-  while (!queue.empty()) {
-    const auto [key, u] = queue.top();
-    queue.pop();
-    if (key > size[u] || key >= h_max) continue;
-    for (Index k = offset[u]; k < offset[u + 1]; ++k) {
-      const Index w = neighbour[k];
-      const double candidate = key + options.gradation * distance(r.positions[u], r.positions[w]);
-      if (candidate < size[w]) {
-        size[w] = candidate;
-        queue.push({candidate, w});
+  auto grade = [&](double mass, const std::vector<Source>& sources) {
+    // The graded sizing field min over sources of (allowed spacing + gradation · distance), where
+    // it is below the budget spacing. The budget stays N: raising the density somewhere makes the
+    // rest a little coarser, so the field gives the shape of the density, not absolute spacings.
+    std::vector<double> size(nv, std::numeric_limits<double>::infinity());
+    double h_max = 0.0;
+    for (Index v = 0; v < nv; ++v) h_max = std::max(h_max, spacing(mass, base[v]));
+    using Entry = std::pair<double, Index>;
+    std::priority_queue<Entry, std::vector<Entry>, std::greater<>> queue;
+    for (const Source& src : sources) {
+      const double s0 = src.ratio * spacing(mass, base[src.vertex]);
+      if (s0 < size[src.vertex]) {
+        size[src.vertex] = s0;
+        queue.push({s0, src.vertex});
       }
     }
+    while (!queue.empty()) {
+      const auto [key, u] = queue.top();
+      queue.pop();
+      if (key > size[u] || key >= h_max) continue;
+      for (Index k = offset[u]; k < offset[u + 1]; ++k) {
+        const Index w = neighbour[k];
+        const double candidate = key + options.gradation * distance(r.positions[u], r.positions[w]);
+        if (candidate < size[w]) {
+          size[w] = candidate;
+          queue.push({candidate, w});
+        }
+      }
+    }
+    std::vector<double> graded = base;
+    stats.graded_vertices = 0;
+    stats.max_factor = 1.0;
+    const double cap = 1.0 / (min_ratio * min_ratio);
+    for (Index v = 0; v < nv; ++v) {
+      const double h = spacing(mass, base[v]);
+      if (!(size[v] < h)) continue;
+      const double factor = std::min(cap, (h / size[v]) * (h / size[v]));
+      graded[v] = base[v] * factor;
+      ++stats.graded_vertices;
+      stats.max_factor = std::max(stats.max_factor, factor);
+    }
+    return graded;
+  };
+
+  // The budget stays N: raising the density near the lines makes the rest coarser, which the
+  // next round sees (a finer line needs more, an untouched line may now need refining): repeat
+  // with the mass of the graded density until the refined lines and the mass settle.
+  const double mass0 = mass_of(base);
+  double mass = mass0;
+  std::vector<Source> sources;
+  std::vector<std::uint8_t> refined, previous;
+  for (int round = 0; round < options.max_rounds; ++round) {
+    find_sources(mass, sources, refined);
+    if (sources.empty()) break;
+    std::vector<double> graded = grade(mass, sources);
+    const double next = mass_of(graded);
+    r.density = std::move(graded);
+    stats.sources = sources.size();
+    stats.refined_backbones = refined;
+    stats.rounds = round + 1;
+    const bool settled = refined == previous && std::abs(next - mass) <= 1e-3 * mass;
+    mass = next;
+    if (settled) break;
+    previous = refined;
   }
-  std::vector<double> graded = base;
-  const double cap = 1.0 / (min_ratio * min_ratio);
-  for (Index v = 0; v < nv; ++v) {
-    const double h = spacing(mass0, base[v]);
-    if (!(size[v] < h)) continue;
-    const double factor = std::min(cap, (h / size[v]) * (h / size[v]));
-    graded[v] = base[v] * factor;
-    ++stats.graded_vertices;
-    stats.max_factor = std::max(stats.max_factor, factor);
-  }
-  r.density = std::move(graded);
+  if (stats.refined_backbones.empty()) stats.refined_backbones.assign(skeleton.backbones.size(), 0);
   return stats;
 }
 

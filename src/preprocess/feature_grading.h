@@ -6,6 +6,8 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
+#include <vector>
 
 #include "mesh/reference_mesh.h"
 
@@ -22,12 +24,22 @@ struct FeatureGradingOptions {
   //! Vertices whose line turns by more than this (degrees) are kinks, not curvature: they are
   //! left out (refining cannot round a kink; make it a corner to keep it).
   double max_turn_deg = 60.0;
+  //! Only backbones that the budget spacing would cut by more than this somewhere (absolute
+  //! length; the largest chord error over their vertices) are refined, then all along to
+  //! `tolerance`; <= tolerance: every backbone that needs it.
+  double trigger = 0.0;
+  //! Rounds of the fixed point on the density's mass (each round: sources at the spacing of the
+  //! last round's density, then the graded field); 1: the spacing of the ungraded density only.
+  int max_rounds = 8;
 };
 
 struct FeatureGradingStats {
   std::size_t sources = 0;          //!< feature vertices whose spacing had to be refined
   std::size_t graded_vertices = 0;  //!< R vertices whose density was raised
   double max_factor = 1.0;          //!< the largest density factor applied
+  //! Per backbone of R.skeleton: 1 if it was refined (its line sampling should follow suit).
+  std::vector<std::uint8_t> refined_backbones;
+  int rounds = 0;  //!< rounds run (0: nothing to refine)
 };
 
 //! Spacing of `n` samples with density d(v) over R: sqrt(2 M / (√3 n d(v))), M = ∫ d dA.

@@ -81,6 +81,46 @@ void extend_dangling_creases(ReferenceMesh& r, double low_deg) {
   }
 }
 
+// The surface angle at v on each side of a feature line through v (from neighbour a to
+// neighbour b): the face angles at v summed between the spokes to a and to b, going around v.
+// Returns the smaller side; a boundary vertex (its line being the boundary) has only the
+// inside. Used so that a kink becomes a corner only where both wedges can be meshed.
+double narrowest_sector(const ReferenceMesh& r, Index v, Index a, Index b) {
+  auto local = [&](Index f) {
+    const Triangle& t = r.faces[f];
+    return t[0] == v ? 0 : (t[1] == v ? 1 : 2);
+  };
+  // Rotate backwards (across the edge v -> t[i+1]) to the first face of an open ring.
+  const Index f0 = r.vertex_face[v];
+  Index f = f0;
+  for (;;) {
+    const Index g = r.across[3 * f + static_cast<Index>(local(f))];
+    if (g == kInvalidIndex) break;
+    f = face_of(g);
+    if (f == f0) break;
+  }
+  const Index start = f;
+  double total = 0.0, from_a = -1.0, at_b = -1.0;
+  do {
+    const int i = local(f);
+    const Triangle& t = r.faces[f];
+    const Index entry = t[static_cast<std::size_t>((i + 1) % 3)],
+                exit = t[static_cast<std::size_t>((i + 2) % 3)];
+    if (entry == a && from_a < 0.0) from_a = total;
+    if (entry == b && at_b < 0.0) at_b = total;
+    const Vec3 p = r.positions[entry] - r.positions[v], q = r.positions[exit] - r.positions[v];
+    total += std::atan2(norm(cross(p, q)), dot(p, q));
+    if (exit == a && from_a < 0.0) from_a = total;
+    if (exit == b && at_b < 0.0) at_b = total;
+    const Index g = r.across[3 * f + static_cast<Index>((i + 2) % 3)];
+    if (g == kInvalidIndex) return total;  // open ring: a and b are its two boundary spokes
+    f = face_of(g);
+  } while (f != start);
+  if (from_a < 0.0 || at_b < 0.0) return total;
+  const double one = std::abs(at_b - from_a);
+  return std::min(one, total - one);
+}
+
 }  // namespace
 
 void tag_feature_edges(ReferenceMesh& r, const FeatureOptions& options, std::string_view name) {
@@ -122,7 +162,7 @@ void tag_feature_edges(ReferenceMesh& r, const FeatureOptions& options, std::str
   }
 }
 
-FeatureSkeleton build_skeleton(const ReferenceMesh& r, double corner_angle_deg) {
+FeatureSkeleton build_skeleton(const ReferenceMesh& r, double corner_angle_deg, double min_sector_deg) {
   FeatureSkeleton skeleton;
   const Index nv = r.num_vertices();
   // One canonical face edge per undirected feature edge: the boundary one, or the lower id.
@@ -146,6 +186,7 @@ FeatureSkeleton build_skeleton(const ReferenceMesh& r, double corner_angle_deg) 
       for (Index v : endpoints(edges[k])) incident[fill[v]++] = k;
   }
   const double turn_threshold = corner_angle_deg * std::numbers::pi / 180.0;
+  const double min_sector = min_sector_deg * std::numbers::pi / 180.0;
   std::vector<std::uint8_t> corner(nv, 0);
   for (Index v = 0; v < nv; ++v) {
     const Index phi = offset[v + 1] - offset[v];
@@ -160,7 +201,8 @@ FeatureSkeleton build_skeleton(const ReferenceMesh& r, double corner_angle_deg) 
       const Vec3 in = r.positions[v] - r.positions[a];
       const Vec3 out = r.positions[b] - r.positions[v];
       const double turn = std::atan2(norm(cross(in, out)), dot(in, out));
-      if (turn > turn_threshold) corner[v] = 1;
+      if (turn > turn_threshold && (!(min_sector_deg > 0.0) || narrowest_sector(r, v, a, b) >= min_sector))
+        corner[v] = 1;
     }
     if (corner[v]) skeleton.corners.push_back(v);
   }

@@ -22,6 +22,9 @@ struct FeatureOptions {
   //! A vertex on a feature line whose two feature edges turn by more than this becomes a
   //! corner; < 0: off (corners are then the vertices with feature valence != 2).
   double corner_angle_deg = -1.0;
+  //! With corner_angle_deg: a turn becomes a corner only if the surface angle at the vertex on
+  //! each side of the line is at least this (degrees); 0: every such turn does.
+  double corner_min_sector_deg = 0.0;
   //! Backbones shorter than this fraction of the bounding-box diagonal are dropped (their edges
   //! untagged; boundary edges always stay): noise on scanned surfaces makes many tiny creases.
   //! 0: keep all.
@@ -34,7 +37,11 @@ void tag_feature_edges(ReferenceMesh& reference, const FeatureOptions& options,
                        std::string_view name = "input");
 
 //! Chains R's feature edges into backbones and finds the corners; linear in the feature edges.
-FeatureSkeleton build_skeleton(const ReferenceMesh& reference, double corner_angle_deg = -1.0);
+//! With min_sector_deg > 0, a turn above corner_angle_deg makes a corner only where the surface
+//! angle at the vertex on each side of the line is at least min_sector_deg (a corner in a
+//! narrower wedge leaves a triangle with an angle below it).
+FeatureSkeleton build_skeleton(const ReferenceMesh& reference, double corner_angle_deg = -1.0,
+                               double min_sector_deg = 0.0);
 
 //! Untags the crease edges of backbones shorter than min_length (absolute) that contain no
 //! boundary edge; returns how many backbones were dropped. Rebuild the skeleton afterwards.

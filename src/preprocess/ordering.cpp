@@ -97,11 +97,13 @@ ReferenceMesh preprocess(const TriangleMesh& input, const PreprocessOptions& opt
   if (options.slice.spacing > 0.0) reference = slice_mesh(reference, options.slice, slice_stats);
   compute_vertex_normals(reference);
   if (options.reorder) reorder_for_locality(reference, options.tipsify_cache);
-  reference.skeleton = build_skeleton(reference, options.features.corner_angle_deg);
+  reference.skeleton =
+      build_skeleton(reference, options.features.corner_angle_deg, options.features.corner_min_sector_deg);
   if (options.features.min_backbone_length > 0.0 &&
       drop_short_backbones(reference, reference.skeleton,
                            options.features.min_backbone_length * reference.bbox_diagonal) > 0)
-    reference.skeleton = build_skeleton(reference, options.features.corner_angle_deg);
+    reference.skeleton =
+        build_skeleton(reference, options.features.corner_angle_deg, options.features.corner_min_sector_deg);
   return reference;
 }
 

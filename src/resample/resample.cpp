@@ -63,6 +63,7 @@ EvolvingMesh resample(const ReferenceMesh& reference, const ResampleOptions& opt
   SkeletonSamplingOptions skeleton_options;
   skeleton_options.sqrt_density = options.sqrt_feature_density;
   skeleton_options.chord_tolerance = options.feature_chord_tolerance * reference.bbox_diagonal;
+  skeleton_options.chord_backbones = options.feature_chord_backbones;
   const SkeletonSampling skeleton = sample_skeleton(reference, budget, skeleton_options);
   // The skeleton may place a few samples more or fewer than its share: the surface evens it out.
   for (std::size_t c = 0; c < budget.num_components(); ++c) {

@@ -5,6 +5,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <vector>
 
 #include "isoremesh/remesh.h"
 #include "mesh/evolving_mesh.h"
@@ -19,6 +20,9 @@ struct ResampleOptions {
   //! Feature lines are sampled densely enough that their chords stay within this fraction of
   //! the bounding-box diagonal of the input's feature polylines (0: the paper's uniform spacing).
   double feature_chord_tolerance = 0.0;
+  //! Per backbone of R.skeleton: apply the chord tolerance only to those with a nonzero entry;
+  //! empty: to all.
+  std::vector<std::uint8_t> feature_chord_backbones;
   //! Draws the surface samples of a face (MutualTessellationOptions::sampler); empty: the
   //! tessellation's default for R.density.
   BarycentricSampler sampler;

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 namespace isoremesh {
 
@@ -46,7 +47,9 @@ SkeletonSampling sample_skeleton(const ReferenceMesh& R, const ComponentBudget& 
   // Local refinement where a backbone bends (see chord_tolerance): a factor >= 1 per vertex.
   std::vector<double> refine(R.num_vertices(), 1.0);
   if (options.chord_tolerance > 0.0) {
+    const double max_turn = options.chord_max_turn_deg * std::numbers::pi / 180.0;
     for (std::size_t b = 0; b < skeleton.backbones.size(); ++b) {
+      if (!options.chord_backbones.empty() && !options.chord_backbones[b]) continue;
       const Backbone& bb = skeleton.backbones[b];
       const Index c = component[b];
       const double gaps = static_cast<double>(open[c] + budget.feature_samples[c]);
@@ -58,11 +61,13 @@ SkeletonSampling sample_skeleton(const ReferenceMesh& R, const ComponentBudget& 
         const Index a = bb.vertices[(k + n - 1) % n], w = bb.vertices[(k + 1) % n];
         const Vec3 in = R.positions[v] - R.positions[a], onward = R.positions[w] - R.positions[v];
         const double turn = std::atan2(norm(cross(in, onward)), dot(in, onward));
+        if (turn > max_turn) continue;
         const double kappa = 2.0 * turn / (norm(in) + norm(onward));  // curvature of the polyline at v
         if (kappa <= 0.0) continue;
         const double spacing = (mass[c] / gaps) / base_density(v);  // partition spacing, in length
         const double allowed = std::sqrt(8.0 * options.chord_tolerance / kappa);
-        if (spacing > allowed) refine[v] = std::max(refine[v], spacing / allowed);
+        if (spacing > allowed)
+          refine[v] = std::max(refine[v], std::min(options.chord_max_refinement, spacing / allowed));
       }
     }
   }

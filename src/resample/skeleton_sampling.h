@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 #include "mesh/reference_mesh.h"
@@ -24,6 +25,13 @@ struct SkeletonSamplingOptions {
   //! the partition would cut its curve by more than this distance (the sagitta h^2 kappa / 8), the
   //! 1D density is raised locally so that it does not. Absolute length; <= 0: off.
   double chord_tolerance = 0.0;
+  //! Vertices where a backbone turns by more than this (degrees) are kinks, not curvature: no
+  //! spacing rounds them, so chord refinement leaves them out (else it crowds samples there).
+  double chord_max_turn_deg = 60.0;
+  //! Chord refinement makes the 1D density at most this many times the partition's.
+  double chord_max_refinement = 4.0;
+  //! Per backbone of R.skeleton: refine only those with a nonzero entry; empty: all.
+  std::vector<std::uint8_t> chord_backbones;
 };
 
 struct SkeletonSampling {

@@ -143,6 +143,42 @@ TEST(Remesh, FeatureToleranceFollowsACurvedLineAndKeepsKinks) {
   expect_same_for_one_and_two_threads(input, options);
 }
 
+// The automatic tolerance (the default with crease detection on): at 120 vertices uniform spacing
+// cuts the plate's hole by more than kAutoFeatureTrigger, so the hole's rim is refined; at 600 it
+// does not, and the result is the same as with the tolerance off (and the same corners). Without crease detection the
+// default is off.
+TEST(Remesh, TheDefaultToleranceRefinesOnlyBadlyCutLines) {
+  const TriangleMesh input = shapes::plane_with_hole(1.0, 0.25, 32);
+  const FeatureSkeletonInfo lines = extract_feature_skeleton(input, {});
+  auto feature_distance = [&](const RemeshResult& r) {
+    return feature_edge_distance(input, lines.edges, r.mesh, r.feature_edges);
+  };
+  const double diagonal = std::sqrt(2.0);
+  RemeshOptions options;
+  options.feature_angle_deg = 40.0;
+  ASSERT_EQ(options.feature_tolerance, kFeatureToleranceAuto);
+  RemeshOptions off = options;
+  off.feature_tolerance = 0.0;
+  const RemeshResult coarse_auto = check_run(input, 120, {45.0, 20.0}, options);
+  const RemeshResult coarse_off = check_run(input, 120, {45.0, 20.0}, off);
+  EXPECT_GT(feature_distance(coarse_off), kAutoFeatureTrigger * diagonal);
+  EXPECT_LT(feature_distance(coarse_auto), 0.5 * feature_distance(coarse_off));
+  const RemeshResult fine_auto = check_run(input, 600, {50.0, 25.0}, options);
+  // (the outline's 90° turns become corners with any tolerance; here too, to compare the rest)
+  off.corner_angle_deg = kToleranceKinkAngleDeg;
+  const RemeshResult fine_off = check_run(input, 600, {50.0, 25.0}, off);
+  EXPECT_EQ(fine_auto.mesh.positions, fine_off.mesh.positions);
+  EXPECT_EQ(fine_auto.mesh.faces, fine_off.mesh.faces);
+  // Without --features: off, whatever the line.
+  RemeshOptions plain;
+  RemeshOptions plain_off = plain;
+  plain_off.feature_tolerance = 0.0;
+  EXPECT_EQ(check_run(input, 120, {45.0, 20.0}, plain).mesh.positions,
+            check_run(input, 120, {45.0, 20.0}, plain_off).mesh.positions);
+  options.target_vertices = 120;
+  expect_same_for_one_and_two_threads(input, options);
+}
+
 TEST(Remesh, SlicedCadCylinderWithFeatures) {
   // A CAD-style tessellation: one ring of needles (height 3, width 0.13) and fans of slivers on
   // the caps. Slicing must keep the exact count, the topology, the crease circles and the surface

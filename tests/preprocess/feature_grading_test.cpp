@@ -65,6 +65,57 @@ TEST(FeatureGrading, RaisesTheDensityAroundACurvedLineOnly) {
   EXPECT_GT(rim, 16u);
 }
 
+// A trigger above the hole's chord error at the budget spacing leaves everything alone; below it
+// only the hole's backbone is refined (the outline is straight).
+TEST(FeatureGrading, TheTriggerSelectsWholeLines) {
+  const TriangleMesh plate = shapes::plane_with_hole(1.0, 0.25, 32);
+  ReferenceMesh untouched = reference_of(plate, -1.0);
+  FeatureGradingOptions options = grading(300, 5e-4);
+  options.trigger = 0.1;
+  const FeatureGradingStats none = grade_density_at_features(untouched, options);
+  EXPECT_EQ(none.sources, 0u);
+  for (double d : untouched.density) EXPECT_EQ(d, 1.0);
+  ASSERT_EQ(none.refined_backbones.size(), untouched.skeleton.backbones.size());
+  for (std::uint8_t f : none.refined_backbones) EXPECT_EQ(f, 0);
+
+  ReferenceMesh r = reference_of(plate, -1.0);
+  options.trigger = 1e-3;
+  const FeatureGradingStats stats = grade_density_at_features(r, options);
+  EXPECT_GT(stats.sources, 0u);
+  ASSERT_EQ(stats.refined_backbones.size(), r.skeleton.backbones.size());
+  for (std::size_t b = 0; b < r.skeleton.backbones.size(); ++b) {
+    const Vec3& p = r.positions[r.skeleton.backbones[b].vertices.front()];
+    const bool hole = std::hypot(p.x, p.y) < 0.3;
+    EXPECT_EQ(stats.refined_backbones[b], hole ? 1 : 0) << b;
+  }
+}
+
+// The budget stays N, so raising the density near the hole coarsens the rest: the spacing that
+// the final density gives on the rim (with its own, larger mass) must still keep the rim's chord
+// within the tolerance, which a single round at the ungraded mass does not ensure.
+TEST(FeatureGrading, TheFinalSpacingMeetsTheTolerance) {
+  const TriangleMesh plate = shapes::plane_with_hole(1.0, 0.25, 32);
+  ReferenceMesh r = reference_of(plate, -1.0);
+  const std::size_t n = 300;
+  const double tolerance = 5e-4;
+  const FeatureGradingStats stats = grade_density_at_features(r, grading(n, tolerance));
+  ASSERT_GT(stats.sources, 0u);
+  ASSERT_LT(stats.max_factor, 16.0);  // not capped, so the tolerance is reachable
+  EXPECT_GE(stats.rounds, 2);
+  double mass = 0.0;
+  for (Index f = 0; f < r.num_faces(); ++f) {
+    const Triangle& t = r.faces[f];
+    mass += r.face_areas[f] * (r.density[t[0]] + r.density[t[1]] + r.density[t[2]]) / 3.0;
+  }
+  for (Index v = 0; v < r.num_vertices(); ++v) {
+    const Vec3& p = r.positions[v];
+    if (std::abs(std::hypot(p.x, p.y) - 0.25) > 1e-9) continue;
+    const double h = std::sqrt(2.0 * mass / (std::sqrt(3.0) * static_cast<double>(n) * r.density[v]));
+    const double sagitta = 0.25 * (1.0 - std::cos(h / (2.0 * 0.25)));  // symmetric chord of length ~h
+    EXPECT_LE(sagitta, 1.02 * tolerance) << "rim vertex " << v;
+  }
+}
+
 TEST(FeatureGrading, ASmallerToleranceNeverLowersTheDensity) {
   const TriangleMesh plate = shapes::plane_with_hole(1.0, 0.25, 32);
   ReferenceMesh coarse = reference_of(plate, -1.0), fine = reference_of(plate, -1.0);

@@ -82,6 +82,30 @@ TEST(Skeleton, CylindersAndPlate) {
   expect_consistent(preprocess(shapes::plane_with_hole(1.0, 0.25, 16), options));
 }
 
+// A flat strip ending in a sharp tip: its boundary turns by about 169° at the tip (inside angle
+// 11.4°) and by 90° at the two far corners. With a corner angle of 60°, all three become corners;
+// with a minimum sector of 30°, the tip does not (no triangle there could keep a good angle).
+TEST(Skeleton, NarrowWedgesDoNotBecomeCorners) {
+  TriangleMesh strip;
+  strip.positions = {{0, 0, 0}, {1, -0.1, 0}, {1, 0.1, 0}, {2, -0.1, 0}, {2, 0.1, 0}};
+  strip.faces = {{0, 1, 2}, {1, 3, 2}, {2, 3, 4}};
+  auto corners_at = [&](double min_sector) {
+    PreprocessOptions options;
+    options.features.corner_angle_deg = 60.0;
+    options.features.corner_min_sector_deg = min_sector;
+    const ReferenceMesh r = preprocess(strip, options);
+    std::set<std::pair<double, double>> at;
+    for (Index c : r.skeleton.corners) at.insert({r.positions[c].x, r.positions[c].y});
+    return at;
+  };
+  const std::set<std::pair<double, double>> far{{2.0, -0.1}, {2.0, 0.1}};
+  std::set<std::pair<double, double>> all = far;
+  all.insert({0.0, 0.0});
+  EXPECT_EQ(corners_at(0.0), all);
+  EXPECT_EQ(corners_at(30.0), far);
+  EXPECT_EQ(corners_at(10.0), all);  // the tip's 11.4° wedge is wide enough for 10°
+}
+
 TEST(Skeleton, SmoothSurfaceHasNoFeatures) {
   const auto s = skeleton_of(shapes::icosphere(3), 40.0);
   EXPECT_TRUE(s.backbones.empty());
