@@ -113,7 +113,10 @@ RemeshResult remesh(const TriangleMesh& input, const RemeshOptions& options) {
     grading.target_vertices = options.target_vertices;
     grading.tolerance = feature_tolerance * reference.bbox_diagonal;
     grading.max_turn_deg = kToleranceKinkAngleDeg;
-    if (auto_tolerance) grading.trigger = kAutoFeatureTrigger * reference.bbox_diagonal;
+    if (auto_tolerance) {
+      grading.trigger = kAutoFeatureTrigger * reference.bbox_diagonal;
+      grading.gradation = kAutoFeatureGradation;
+    }
     FeatureGradingStats graded = grade_density_at_features(reference, grading);
     if (grading.trigger > 0.0) chord_backbones = std::move(graded.refined_backbones);
   }

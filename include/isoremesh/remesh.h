@@ -48,6 +48,10 @@ inline constexpr double kDefaultFeatureTolerance = 0.0008;
 //! ... applied only to the feature lines that the uniform spacing would cut by more than this
 //! fraction of the diagonal somewhere (small holes, tight arcs), all along those lines.
 inline constexpr double kAutoFeatureTrigger = 0.002;
+//! ... with the density raise around them graded out this gently (the allowed spacing grows by
+//! 0.15 per unit of distance, FeatureGradingOptions::gradation; a given tolerance uses 0.3), so
+//! that the surface next to a refined line (a small hole's wall, a chamfer) follows it.
+inline constexpr double kAutoFeatureGradation = 0.15;
 
 struct RemeshOptions {
   std::size_t target_vertices = 0;  //!< N, the exact vertex count of the result (required)
