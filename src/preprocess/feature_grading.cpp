@@ -164,8 +164,7 @@ FeatureGradingStats grade_density_at_features(ReferenceMesh& r, const FeatureGra
 
   auto grade = [&](double mass, const std::vector<Source>& sources) {
     // The graded sizing field min over sources of (allowed spacing + gradation · distance), where
-    // it is below the budget spacing. The budget stays N: raising the density somewhere makes the
-    // rest a little coarser, so the field gives the shape of the density, not absolute spacings.
+    // it is below the spacing of a density of mass `mass` (the caller iterates on the mass).
     std::vector<double> size(nv, std::numeric_limits<double>::infinity());
     double h_max = 0.0;
     for (Index v = 0; v < nv; ++v) h_max = std::max(h_max, spacing(mass, base[v]));
@@ -208,7 +207,9 @@ FeatureGradingStats grade_density_at_features(ReferenceMesh& r, const FeatureGra
 
   // The budget stays N: raising the density near the lines makes the rest coarser, which the
   // next round sees (a finer line needs more, an untouched line may now need refining): repeat
-  // with the mass of the graded density until the refined lines and the mass settle.
+  // with the mass of the graded density until the refined lines and the mass settle. Where the
+  // lines need more than the budget, the mass grows until the sources sit at the refinement cap
+  // (couplingdown at 2000: 14x the ungraded mass after 8 rounds, README "Feature tolerance").
   const double mass0 = mass_of(base);
   double mass = mass0;
   std::vector<Source> sources;
