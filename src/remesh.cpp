@@ -88,7 +88,9 @@ RemeshResult remesh(const TriangleMesh& input, const RemeshOptions& options) {
   // With a feature tolerance, kinks that no spacing can round within it become corners (samples).
   if (feature_tolerance > 0.0 && options.corner_angle_deg < 0.0) {
     preprocess_options.features.corner_angle_deg = kToleranceKinkAngleDeg;
-    preprocess_options.features.corner_min_sector_deg = kToleranceKinkMinSectorDeg;
+    // The default tolerance only where both wedges can be meshed; a given one at every kink, as
+    // before (on fandisk's 19.4° V tip the corner costs Min∠, the line vertex costs more: README).
+    if (auto_tolerance) preprocess_options.features.corner_min_sector_deg = kToleranceKinkMinSectorDeg;
   }
   preprocess_options.features.min_backbone_length = options.min_feature_length;
   preprocess_options.density = options.density;
@@ -116,6 +118,10 @@ RemeshResult remesh(const TriangleMesh& input, const RemeshOptions& options) {
     if (auto_tolerance) {
       grading.trigger = kAutoFeatureTrigger * reference.bbox_diagonal;
       grading.gradation = kAutoFeatureGradation;
+    } else {
+      // A given tolerance keeps its earlier behaviour: one round at the ungraded mass (the fixed
+      // point costs fandisk's Min∠ with --corner-angle 60: 20.3 -> 10.2°; README).
+      grading.max_rounds = 1;
     }
     FeatureGradingStats graded = grade_density_at_features(reference, grading);
     if (grading.trigger > 0.0) chord_backbones = std::move(graded.refined_backbones);

@@ -211,11 +211,11 @@ Command add_remesh_command(CLI::App& parent) {
          },
          "Sample feature lines more densely where they bend (tight arcs, small holes), so that they deviate "
          "from the input's by at most T, a fraction of the bounding-box diagonal, with the surface next to "
-         "them refined to match and graded out; turns of more than 60 degrees become corners where the "
-         "surface on both sides keeps at least 30 degrees, unless --corner-angle is given. Default with "
-         "--features: 0.0008 on the lines that uniform spacing would cut by more than 0.002 (small holes), "
-         "the others as in the paper; a value given applies to all lines; 0 or 'off': uniform spacing as in "
-         "the paper")
+         "them refined to match and graded out; turns of more than 60 degrees become corners unless "
+         "--corner-angle is given. Default with --features: 0.0008 on the lines that uniform spacing would "
+         "cut by more than 0.002 (small holes), the others as in the paper, and turns become corners only "
+         "where the surface on both sides keeps at least 30 degrees; a value given applies to all lines; 0 "
+         "or 'off': uniform spacing as in the paper")
       ->type_name("T|off");
   app->add_option(
          "--feature-edges", args->feature_edges,

@@ -37,8 +37,9 @@ enum class FeatureRelaxation {
 //! With RemeshOptions::feature_tolerance, feature lines turning by more than this (degrees) at a
 //! vertex get a corner there unless corner_angle_deg is given.
 inline constexpr double kToleranceKinkAngleDeg = 60.0;
-//! ... but only where the surface angle at the vertex on each side of the line is at least this
-//! (degrees): a corner inside a narrower wedge leaves a triangle with an angle below it.
+//! With the automatic tolerance, only where the surface angle at the vertex on each side of the
+//! line is at least this (degrees): a corner inside a narrower wedge leaves a triangle with an
+//! angle below it.
 inline constexpr double kToleranceKinkMinSectorDeg = 30.0;
 //! RemeshOptions::feature_tolerance's default: kDefaultFeatureTolerance when crease detection is
 //! on (feature_angle_deg >= 0), off otherwise.
@@ -75,7 +76,8 @@ struct RemeshOptions {
   //! the output's feature chain stays within this fraction of the bounding-box diagonal of the
   //! input's; the density of the surface next to them is raised to match, fading out with a
   //! bounded gradation. Feature vertices turning by more than kToleranceKinkAngleDeg become
-  //! corners where both wedges keep kToleranceKinkMinSectorDeg, unless corner_angle_deg is set.
+  //! corners unless corner_angle_deg is set (with the automatic tolerance only where both wedges
+  //! keep kToleranceKinkMinSectorDeg).
   //! 0: uniform spacing along features, as in the paper. kFeatureToleranceAuto (the default):
   //! with crease detection on, kDefaultFeatureTolerance on the lines uniform spacing would cut by
   //! more than kAutoFeatureTrigger, off otherwise (README, "Feature tolerance").
