@@ -47,7 +47,7 @@ CASES = [
 # Canonical order of the CLI's stage names (the JSON report sorts its keys); unknown stages follow.
 STAGE_ORDER = ["read", "validate", "pre-process", "resample", "relax", "write", "evaluate"]
 THREADS = [1, 2]
-RELAX_PHASES = ["setup", "lloyd", "features", "flips", "pins", "snap", "polish"]
+RELAX_PHASES = ["setup", "lloyd", "features", "flips", "pins", "snap", "polish", "gaps"]
 
 
 @dataclass
