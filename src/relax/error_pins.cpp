@@ -212,42 +212,14 @@ PinStats pin_far_points(EvolvingMesh& e, const ReferenceMesh& r, const std::vect
   return stats;
 }
 
-ErrorProbe::ErrorProbe(const ReferenceMesh& r)
-    : r_(r), face_stamp_(r.num_faces(), 0), vertex_stamp_(r.num_vertices(), 0) {}
+ErrorProbe::ErrorProbe(const ReferenceMesh& r) : r_(r), walk_(r) {}
 
-void ErrorProbe::gather(Index start_a, Index start_b, const Vec3& centre_a, double radius_a,
-                        const Vec3& centre_b, double radius_b) {
-  ++visit_;
-  region_.clear();
-  faces_.clear();
-  for (const Index f : {start_a, start_b})
-    if (face_stamp_[f] != visit_) {
-      face_stamp_[f] = visit_;
-      faces_.push_back(f);
-    }
+const std::vector<Index>& ErrorProbe::gather(Index start_a, Index start_b, const Vec3& centre_a,
+                                             double radius_a, const Vec3& centre_b, double radius_b) {
   const double ra2 = radius_a * radius_a, rb2 = radius_b * radius_b;
-  auto inside = [&](const Vec3& q) {
+  return walk_.gather({start_a, start_b}, [&](const Vec3& q) {
     return squared_norm(q - centre_a) <= ra2 || squared_norm(q - centre_b) <= rb2;
-  };
-  for (std::size_t k = 0; k < faces_.size(); ++k) {
-    const Index f = faces_[k];
-    for (int j = 0; j < 3; ++j) {
-      const Index q = r_.faces[f][static_cast<std::size_t>(j)];
-      if (vertex_stamp_[q] != visit_) {
-        vertex_stamp_[q] = visit_;
-        if (inside(r_.positions[q])) region_.push_back(q);
-      }
-      const Index across = r_.across[face_edge(f, j)];
-      if (across == kInvalidIndex) continue;
-      const Index g = face_of(across);
-      if (face_stamp_[g] == visit_) continue;
-      const Triangle& t = r_.faces[g];
-      if (inside(r_.positions[t[0]]) || inside(r_.positions[t[1]]) || inside(r_.positions[t[2]])) {
-        face_stamp_[g] = visit_;
-        faces_.push_back(g);
-      }
-    }
-  }
+  });
 }
 
 double ErrorProbe::worst_increase(const EvolvingMesh& e, Index v, const Vec3& y, Index y_face) {
@@ -265,7 +237,8 @@ double ErrorProbe::worst_increase(const EvolvingMesh& e, Index v, const Vec3& y,
     reach_old = std::max(reach_old, squared_norm(w - x));
     reach_new = std::max(reach_new, squared_norm(w - y));
   }
-  gather(e.refs[v].face, y_face, x, std::sqrt(reach_old), y, std::sqrt(reach_new));
+  const std::vector<Index>& region =
+      gather(e.refs[v].face, y_face, x, std::sqrt(reach_old), y, std::sqrt(reach_new));
   // The triangles around the fan: those at the ring vertices without v.
   rest_.clear();
   for (const Index u : ring_)
@@ -281,7 +254,7 @@ double ErrorProbe::worst_increase(const EvolvingMesh& e, Index v, const Vec3& y,
     return squared_norm(closest_point_on_triangle(q, a, b, c) - q);
   };
   double worst = 0.0;
-  for (const Index q : region_) {
+  for (const Index q : region) {
     const Vec3& z = r_.positions[q];
     double d_old = std::numeric_limits<double>::infinity(), d_new = d_old;
     for (std::size_t j = 0; j < n; ++j) {

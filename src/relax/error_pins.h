@@ -16,6 +16,7 @@
 
 #include "mesh/evolving_mesh.h"
 #include "mesh/reference_mesh.h"
+#include "relax/region_walk.h"
 #include "relax/worker_pool.h"
 
 namespace isoremesh::relaxation {
@@ -54,13 +55,13 @@ class ErrorProbe {
   double worst_increase(const EvolvingMesh& mesh, Index v, const Vec3& y, Index y_face);
 
  private:
-  void gather(Index start_a, Index start_b, const Vec3& centre_a, double radius_a, const Vec3& centre_b,
-              double radius_b);
+  // The vertices of R within radius_a of centre_a or radius_b of centre_b, near the two faces.
+  const std::vector<Index>& gather(Index start_a, Index start_b, const Vec3& centre_a, double radius_a,
+                                   const Vec3& centre_b, double radius_b);
 
   const ReferenceMesh& r_;
-  std::vector<std::uint32_t> face_stamp_, vertex_stamp_;
-  std::uint32_t visit_ = 0;
-  std::vector<Index> faces_, region_, ring_, rest_;
+  RegionWalk walk_;
+  std::vector<Index> ring_, rest_;
   std::vector<Vec3> ring_positions_;
 };
 

@@ -9,6 +9,7 @@
 
 #include "isoremesh/metrics.h"
 #include "relax/error_pins.h"
+#include "relax/region_walk.h"
 #include "relax/triangle_guards.h"
 
 namespace isoremesh::relaxation {
@@ -188,8 +189,7 @@ Tri triangle_of(const EvolvingMesh& e, Index a, Index b, Index c) {
 // Vertices of R near a change and their distances to the triangles before and after it.
 class FlipProbe {
  public:
-  explicit FlipProbe(const ReferenceMesh& r)
-      : r_(r), face_stamp_(r.num_faces(), 0), vertex_stamp_(r.num_vertices(), 0) {}
+  explicit FlipProbe(const ReferenceMesh& r) : r_(r), walk_(r) {}
 
   // The largest squared distance from the vertices of R within `radius` of `centre` (found by a
   // walk over R from `starts`) to the mesh after the change, among those it takes farther away:
@@ -197,35 +197,9 @@ class FlipProbe {
   double worst_increase(const std::vector<Index>& starts, const Vec3& centre, double radius,
                         const std::vector<Tri>& before, const std::vector<Tri>& after,
                         const std::vector<Tri>& rest) {
-    ++visit_;
-    faces_.clear();
-    region_.clear();
-    for (const Index f : starts)
-      if (face_stamp_[f] != visit_) {
-        face_stamp_[f] = visit_;
-        faces_.push_back(f);
-      }
     const double r2 = radius * radius;
-    auto inside = [&](const Vec3& q) { return squared_norm(q - centre) <= r2; };
-    for (std::size_t k = 0; k < faces_.size(); ++k) {
-      const Index f = faces_[k];
-      for (int j = 0; j < 3; ++j) {
-        const Index q = r_.faces[f][static_cast<std::size_t>(j)];
-        if (vertex_stamp_[q] != visit_) {
-          vertex_stamp_[q] = visit_;
-          if (inside(r_.positions[q])) region_.push_back(q);
-        }
-        const Index across = r_.across[face_edge(f, j)];
-        if (across == kInvalidIndex) continue;
-        const Index g = face_of(across);
-        if (face_stamp_[g] == visit_) continue;
-        const Triangle& t = r_.faces[g];
-        if (inside(r_.positions[t[0]]) || inside(r_.positions[t[1]]) || inside(r_.positions[t[2]])) {
-          face_stamp_[g] = visit_;
-          faces_.push_back(g);
-        }
-      }
-    }
+    const std::vector<Index>& region =
+        walk_.gather(starts, [&](const Vec3& q) { return squared_norm(q - centre) <= r2; });
     auto min_distance2 = [](const Vec3& z, const std::vector<Tri>& tris, double stop) {
       double d = std::numeric_limits<double>::infinity();
       for (const Tri& t : tris) {
@@ -235,7 +209,7 @@ class FlipProbe {
       return d;
     };
     double worst = 0.0;
-    for (const Index q : region_) {
+    for (const Index q : region) {
       const Vec3& z = r_.positions[q];
       const double d_old = min_distance2(z, before, 0.0);
       const double d_new = min_distance2(z, after, 0.0);
@@ -248,9 +222,7 @@ class FlipProbe {
 
  private:
   const ReferenceMesh& r_;
-  std::vector<std::uint32_t> face_stamp_, vertex_stamp_;
-  std::uint32_t visit_ = 0;
-  std::vector<Index> faces_, region_;
+  RegionWalk walk_;
 };
 
 struct Candidate {
