@@ -24,6 +24,7 @@
 namespace isoremesh {
 namespace {
 
+using test::all_free;
 using test::spiky_sphere;
 
 struct Scene {
@@ -34,20 +35,8 @@ struct Scene {
 // Resampled to 600 vertices and relaxed without pins or snaps: the spikes are cut.
 Scene relaxed_spiky_sphere() {
   Scene s{preprocess(spiky_sphere(), {}, "spiky sphere"), {}};
-  ResampleOptions resample_options;
-  resample_options.target_vertices = 600;
-  s.mesh = resample(s.reference, resample_options);
-  RelaxOptions relax_options;
-  relax_options.threads = 1;
-  relax(s.mesh, s.reference, relax_options);
+  s.mesh = test::relaxed_mesh(s.reference, 600);
   return s;
-}
-
-std::vector<std::uint8_t> all_free(const EvolvingMesh& e) {
-  std::vector<std::uint8_t> free(e.mesh.vertices_size(), 0);
-  for (Index v = 0; v < e.mesh.vertices_size(); ++v)
-    free[v] = !e.mesh.is_deleted_vertex(v) && !e.mesh.is_isolated(v) ? 1 : 0;
-  return free;
 }
 
 // Per reference vertex: its distance from the mesh.

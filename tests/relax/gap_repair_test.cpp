@@ -26,20 +26,10 @@
 namespace isoremesh {
 namespace {
 
+using test::all_free;
+
 // A unit icosphere with six cones 0.25 deep and 0.25 rad wide pressed in along ±x, ±y, ±z.
-TriangleMesh pitted_sphere() {
-  TriangleMesh mesh = shapes::icosphere(4);
-  const Vec3 directions[] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
-  for (Vec3& p : mesh.positions) {
-    double depth = 0.0;
-    for (const Vec3& d : directions) {
-      const double angle = std::acos(std::clamp(dot(p, d) / norm(p), -1.0, 1.0));
-      depth = std::max(depth, 0.25 * (1.0 - angle / 0.25));
-    }
-    p = (1.0 - depth) * p;
-  }
-  return mesh;
-}
+TriangleMesh pitted_sphere() { return test::coned_sphere(-0.25); }
 
 struct Scene {
   TriangleMesh input;
@@ -51,20 +41,8 @@ struct Scene {
 Scene relaxed_pitted_sphere() {
   Scene s{pitted_sphere(), {}, {}};
   s.reference = preprocess(s.input, {}, "pitted sphere");
-  ResampleOptions resample_options;
-  resample_options.target_vertices = 600;
-  s.mesh = resample(s.reference, resample_options);
-  RelaxOptions relax_options;
-  relax_options.threads = 1;
-  relax(s.mesh, s.reference, relax_options);
+  s.mesh = test::relaxed_mesh(s.reference, 600);
   return s;
-}
-
-std::vector<std::uint8_t> all_free(const EvolvingMesh& e) {
-  std::vector<std::uint8_t> free(e.mesh.vertices_size(), 0);
-  for (Index v = 0; v < e.mesh.vertices_size(); ++v)
-    free[v] = !e.mesh.is_deleted_vertex(v) && !e.mesh.is_isolated(v) ? 1 : 0;
-  return free;
 }
 
 // The largest distance from the input of the mesh's triangle centroids and edge midpoints.
@@ -159,12 +137,7 @@ TEST(GapRepair, BringsTheFarthestPointsCloserWithinTheGuards) {
 TEST(GapRepair, BringsTheMeshCloserToFarInputVertices) {
   Scene s{test::spiky_sphere(), {}, {}};
   s.reference = preprocess(s.input, {}, "spiky sphere");
-  ResampleOptions resample_options;
-  resample_options.target_vertices = 600;
-  s.mesh = resample(s.reference, resample_options);
-  RelaxOptions relax_options;
-  relax_options.threads = 1;
-  relax(s.mesh, s.reference, relax_options);
+  s.mesh = test::relaxed_mesh(s.reference, 600);
   const EvolvingMesh before = s.mesh;
   const HalfedgeMesh& m = s.mesh.mesh;
   TriangleMesh current;
