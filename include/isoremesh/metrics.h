@@ -153,6 +153,14 @@ class TriangleBvh {
   TriangleBvh(const TriangleBvh&) = delete;
   TriangleBvh& operator=(const TriangleBvh&) = delete;
 
+  //! Moves the BVH to the corners of `mesh`, which must have as many faces as the mesh it was
+  //! built from, each face usable (valid indices, finite corners) if and only if it was then;
+  //! the corners may have moved and the faces may have other vertices (edge flips). The tree is
+  //! kept and its boxes recomputed: queries stay exact, at a cost that grows the farther the
+  //! triangles moved. Much cheaper than a new build. Throws std::invalid_argument if the faces do
+  //! not match.
+  void refit(const TriangleMesh& mesh);
+
   //! Closest point of the surface to p.
   [[nodiscard]] Hit closest(const Vec3& p) const;
   //! Same, but starts from face `hint` (e.g. the previous query's face), which speeds up

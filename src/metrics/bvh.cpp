@@ -2,6 +2,7 @@
 // regions of the vertices, edges and face] and a bounding-volume hierarchy over triangles
 // (median split on centroids along the widest axis) for closest-point queries, as Metro's
 // error measure needs (§12). Boxes and triangles are double precision, stored in leaf order.
+#include <fmt/format.h>
 #include <tbb/parallel_invoke.h>
 #include <tbb/task_arena.h>
 
@@ -10,6 +11,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <stdexcept>
 #include <utility>
 #include <vector>
 
@@ -349,6 +351,50 @@ TriangleBvh::TriangleBvh(const TriangleMesh& mesh, int threads) : impl_(std::mak
     const bool degenerate = is_degenerate(ab, ac);
     impl_->tris.push_back({a, ab, ac, degenerate ? Vec3{} : normalized(cross(ab, ac)), f, degenerate});
     impl_->slot_of_face[f] = i;
+  }
+}
+
+void TriangleBvh::refit(const TriangleMesh& mesh) {
+  Impl& b = *impl_;
+  if (mesh.faces.size() != b.slot_of_face.size())
+    throw std::invalid_argument(
+        fmt::format("TriangleBvh::refit: the mesh has {} faces, the BVH was built for {}", mesh.faces.size(),
+                    b.slot_of_face.size()));
+  const std::size_t nv = mesh.positions.size();
+  auto usable = [&](const Triangle& t) {
+    return metrics::classify_face(t, nv) != metrics::FaceKind::kInvalidIndex &&
+           is_finite(mesh.positions[t[0]]) && is_finite(mesh.positions[t[1]]) &&
+           is_finite(mesh.positions[t[2]]);
+  };
+  for (std::size_t f = 0; f < mesh.faces.size(); ++f)
+    if (usable(mesh.faces[f]) != (b.slot_of_face[f] != ~std::uint32_t{0}))
+      throw std::invalid_argument(
+          fmt::format("TriangleBvh::refit: face {} is {} usable than when the BVH was built", f,
+                      b.slot_of_face[f] == ~std::uint32_t{0} ? "now" : "no longer"));
+  for (Impl::Tri& tri : b.tris) {
+    const Triangle& t = mesh.faces[tri.face];
+    const Vec3& a = mesh.positions[t[0]];
+    const Vec3 ab = mesh.positions[t[1]] - a;
+    const Vec3 ac = mesh.positions[t[2]] - a;
+    const bool degenerate = is_degenerate(ab, ac);
+    tri = {a, ab, ac, degenerate ? Vec3{} : normalized(cross(ab, ac)), tri.face, degenerate};
+  }
+  // Children follow their parents in the node array (depth-first layout): one backward sweep.
+  for (std::size_t k = b.nodes.size(); k-- > 0;) {
+    Impl::Node& node = b.nodes[k];
+    if (node.count > 0) {
+      Box box;
+      for (std::uint32_t i = node.first; i < node.first + node.count; ++i)
+        for (const Index v : mesh.faces[b.tris[i].face]) box.extend(mesh.positions[v]);
+      node.set_box(box);
+    } else {
+      const Impl::Node& left = b.nodes[k + 1];
+      const Impl::Node& right = b.nodes[node.first];
+      for (std::size_t c = 0; c < 3; ++c) {
+        node.lo[c] = std::min(left.lo[c], right.lo[c]);
+        node.hi[c] = std::max(left.hi[c], right.hi[c]);
+      }
+    }
   }
 }
 

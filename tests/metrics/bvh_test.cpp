@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 #include "isoremesh/metrics.h"
 #include "metrics/test_shapes.h"
@@ -150,6 +151,46 @@ TEST(TriangleBvh, ConcurrentBuildGivesTheSameTree) {
       hint = a.face;
     }
   }
+}
+
+TEST(TriangleBvh, RefitAnswersLikeANewBuild) {
+  // Corners moved and faces given other corners (as by edge flips): the refitted tree's
+  // distances are exact.
+  Rng rng(23);
+  TriangleMesh m = test::random_soup(rng, 3000, 0.03);
+  TriangleBvh bvh(m);
+  for (int round = 0; round < 3; ++round) {
+    for (Vec3& p : m.positions) p += 0.05 * test::random_point(rng, -1.0, 1.0);
+    for (std::size_t f = 0; f + 1 < m.faces.size(); f += 7) std::swap(m.faces[f][1], m.faces[f + 1][2]);
+    bvh.refit(m);
+    const TriangleBvh fresh(m);
+    Index hint = 0;
+    for (int k = 0; k < 300; ++k) {
+      const Vec3 p = test::random_point(rng, -0.5, 1.5);
+      const double expected = brute_distance(m, p);
+      const TriangleBvh::Hit hit = bvh.closest(p, hint);
+      EXPECT_DOUBLE_EQ(hit.distance, expected);
+      EXPECT_DOUBLE_EQ(fresh.closest(p).distance, expected);
+      const Triangle& t = m.faces[hit.face];
+      EXPECT_NEAR(distance(hit.point, closest_point_on_triangle(hit.point, m.positions[t[0]],
+                                                                m.positions[t[1]], m.positions[t[2]])),
+                  0.0, 1e-14);
+      hint = hit.face;
+    }
+  }
+}
+
+TEST(TriangleBvh, RefitRejectsOtherFaces) {
+  TriangleMesh m = test::tetrahedron();
+  TriangleBvh bvh(m);
+  TriangleMesh more = m;
+  more.faces.push_back(m.faces.front());
+  EXPECT_THROW(bvh.refit(more), std::invalid_argument);
+  TriangleMesh broken = m;
+  broken.faces[2] = {0, 1, 99};  // no longer usable
+  EXPECT_THROW(bvh.refit(broken), std::invalid_argument);
+  EXPECT_NO_THROW(bvh.refit(m));
+  EXPECT_NEAR(bvh.closest({0.2, 0.2, -1}).distance, 1.0, 1e-15);
 }
 
 TEST(TriangleBvh, SphereDistances) {
