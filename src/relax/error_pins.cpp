@@ -35,23 +35,15 @@ struct FarPoint {
 };
 
 std::vector<FarPoint> far_points(const EvolvingMesh& e, const ReferenceMesh& r, double ratio,
-                                 WorkerPool& pool) {
+                                 WorkerPool& pool, MeshBvh& index) {
   std::vector<FarPoint> result;
   const HalfedgeMesh& m = e.mesh;
   // The current mesh as triangles, with the half-edge face of each.
-  TriangleMesh current;
-  current.positions = e.positions;
-  std::vector<Index> face_of_triangle;
-  for (Index f = 0; f < m.faces_size(); ++f) {
-    if (m.is_deleted_face(f)) continue;
-    const auto t = m.face_vertices(f);
-    current.faces.push_back({t[0], t[1], t[2]});
-    face_of_triangle.push_back(f);
-  }
+  index.update(e);
+  const TriangleMesh& current = index.triangles();
+  const std::vector<Index>& face_of_triangle = index.face_of_triangle();
   if (current.faces.empty()) return result;
-  // Built on this thread: TBB's threads (which a concurrent build would wake) keep spinning
-  // after the build and then compete with the pool's threads for the cores.
-  const TriangleBvh bvh(current);
+  const TriangleBvh& bvh = index.bvh();
 
   auto mean_edge = [&](const Triangle& t) {
     const Vec3 &a = e.positions[t[0]], &b = e.positions[t[1]], &c = e.positions[t[2]];
@@ -152,10 +144,11 @@ void nearby_vertices(const EvolvingMesh& e, Index f, const Vec3& p, Keep&& keep,
 
 PinStats pin_far_points(EvolvingMesh& e, const ReferenceMesh& r, const std::vector<std::uint8_t>& free,
                         std::vector<Vec3>& tether, std::vector<double>& tether_r2, double ratio,
-                        double tether_length, double min_angle_deg, WorkerPool& pool) {
+                        double tether_length, double min_angle_deg, WorkerPool& pool, MeshBvh* index) {
   PinStats stats;
   const HalfedgeMesh& m = e.mesh;
-  const std::vector<FarPoint> candidates = far_points(e, r, ratio, pool);
+  MeshBvh own_index;
+  const std::vector<FarPoint> candidates = far_points(e, r, ratio, pool, index ? *index : own_index);
   stats.candidates = candidates.size();
 
   const double floor_sin2 = std::pow(std::sin(min_angle_deg * std::numbers::pi / 180.0), 2);
@@ -279,10 +272,11 @@ SnapStats snap_far_points(EvolvingMesh& e, const ReferenceMesh& r, const std::ve
                           std::vector<std::uint8_t>& snapped, double ratio, std::size_t max_snaps,
                           double min_angle_deg, double gain,
                           const std::function<bool(Index, const SurfacePoint&, const Vec3&)>& settle,
-                          WorkerPool& pool) {
+                          WorkerPool& pool, MeshBvh* index) {
   SnapStats stats;
   const HalfedgeMesh& m = e.mesh;
-  const std::vector<FarPoint> candidates = far_points(e, r, ratio, pool);
+  MeshBvh own_index;
+  const std::vector<FarPoint> candidates = far_points(e, r, ratio, pool, index ? *index : own_index);
   stats.candidates = candidates.size();
   if (candidates.empty()) return stats;
 

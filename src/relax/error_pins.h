@@ -16,6 +16,7 @@
 
 #include "mesh/evolving_mesh.h"
 #include "mesh/reference_mesh.h"
+#include "relax/mesh_bvh.h"
 #include "relax/region_walk.h"
 #include "relax/worker_pool.h"
 
@@ -37,11 +38,11 @@ struct PinStats {
 //! tether[v] = p, tether_r2[v] = (tether_length·h)² (tether_r2 < 0 marks untethered vertices;
 //! both arrays have one entry per mesh vertex). Positions are updated; connectivity is not.
 //! Deterministic for any thread count: the distances are computed in fixed chunks from the mesh
-//! alone, the rest is serial.
+//! alone, the rest is serial. `index` (optional) keeps E's BVH from one call to the next.
 PinStats pin_far_points(EvolvingMesh& mesh, const ReferenceMesh& reference,
                         const std::vector<std::uint8_t>& free, std::vector<Vec3>& tether,
                         std::vector<double>& tether_r2, double ratio, double tether_length,
-                        double min_angle_deg, WorkerPool& pool);
+                        double min_angle_deg, WorkerPool& pool, MeshBvh* index = nullptr);
 
 //! The error one vertex move causes around it. Over the vertices of R near the vertex's fan
 //! before and after the move (within the longest spoke of either fan, found by a walk over R
@@ -85,7 +86,8 @@ struct SnapStats {
 //!  - the largest distance from the vertices of R near its old and its new fan to the fan and
 //!    the triangles around it drops below `gain` times its value before the move.
 //! That vertex's surface point becomes p's and snapped[v] is set (one entry per mesh vertex).
-//! Positions are updated, connectivity is not. Deterministic for any thread count.
+//! Positions are updated, connectivity is not. Deterministic for any thread count. `index` as for
+//! pin_far_points().
 //! With `settle`, each move is then handed to settle(v, old surface point, old position), which
 //! may move other vertices and returns whether to keep it; if not, it must have restored v and
 //! everything it moved, and the next vertex is tried.
@@ -93,6 +95,6 @@ SnapStats snap_far_points(EvolvingMesh& mesh, const ReferenceMesh& reference,
                           const std::vector<std::uint8_t>& free, std::vector<std::uint8_t>& snapped,
                           double ratio, std::size_t max_snaps, double min_angle_deg, double gain,
                           const std::function<bool(Index, const SurfacePoint&, const Vec3&)>& settle,
-                          WorkerPool& pool);
+                          WorkerPool& pool, MeshBvh* index = nullptr);
 
 }  // namespace isoremesh::relaxation

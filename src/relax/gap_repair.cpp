@@ -235,7 +235,7 @@ struct Candidate {
 GapStats repair_gaps(EvolvingMesh& e, const ReferenceMesh& r, const std::vector<std::uint8_t>& free,
                      const std::vector<std::uint8_t>& locked, double ratio, std::size_t max_repairs,
                      double min_angle_deg, double gain, double nudge_below_deg,
-                     const std::vector<std::array<Index, 2>>& far_input, WorkerPool& pool) {
+                     const std::vector<std::array<Index, 2>>& far_input, WorkerPool& pool, MeshBvh* index) {
   GapStats stats;
   HalfedgeMesh& m = e.mesh;
   const Index nf = m.faces_size();
@@ -558,16 +558,11 @@ GapStats repair_gaps(EvolvingMesh& e, const ReferenceMesh& r, const std::vector<
       large.push_back(g);
     }
     if (!large.empty()) {
-      TriangleMesh current;
-      current.positions = e.positions;
-      std::vector<Index> face_of_triangle;
-      for (Index f = 0; f < nf; ++f) {
-        if (m.is_deleted_face(f)) continue;
-        const auto t = m.face_vertices(f);
-        current.faces.push_back({t[0], t[1], t[2]});
-        face_of_triangle.push_back(f);
-      }
-      const TriangleBvh bvh(current);
+      MeshBvh own_index;
+      MeshBvh& mesh_index = index ? *index : own_index;
+      mesh_index.update(e);
+      const std::vector<Index>& face_of_triangle = mesh_index.face_of_triangle();
+      const TriangleBvh& bvh = mesh_index.bvh();
       Index hint = kInvalidIndex;
       for (const Index g : large) {
         const Triangle& t = r.faces[g];

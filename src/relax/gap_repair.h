@@ -18,6 +18,7 @@
 
 #include "mesh/evolving_mesh.h"
 #include "mesh/reference_mesh.h"
+#include "relax/mesh_bvh.h"
 #include "relax/worker_pool.h"
 
 namespace isoremesh::relaxation {
@@ -68,10 +69,11 @@ struct GapStats {
 //! made if moving one vertex of its quad half or all the way to the centroid of its ring (onto R) then lifts
 //! every triangle there above the floor with the same distance and probe bounds. Positions, surface points
 //! and connectivity change; the vertex count and topology do not. Deterministic for any thread count.
+//! `index` (optional) is the BVH of E kept by the caller's earlier passes (relax/mesh_bvh.h).
 GapStats repair_gaps(EvolvingMesh& mesh, const ReferenceMesh& reference,
                      const std::vector<std::uint8_t>& free, const std::vector<std::uint8_t>& locked,
                      double ratio, std::size_t max_repairs, double min_angle_deg, double gain,
                      double nudge_below_deg, const std::vector<std::array<Index, 2>>& far_input,
-                     WorkerPool& pool);
+                     WorkerPool& pool, MeshBvh* index = nullptr);
 
 }  // namespace isoremesh::relaxation

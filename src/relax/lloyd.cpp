@@ -643,6 +643,7 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
   const bool colored = options.ordering == RelaxOrdering::colored;
 
   relaxation::FlipScratch flip_scratch;
+  relaxation::MeshBvh mesh_bvh;  // E's BVH for the pins, the snap and the gap repair, refitted between passes
   std::vector<Index> flipped;
   std::optional<Coloring> coloring;
   if (colored) coloring.emplace(mesh.mesh, free);
@@ -759,7 +760,7 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
       const relaxation::SnapStats snap = relaxation::snap_far_points(
           mesh, reference, free, snapped, options.snap_far_ratio,
           static_cast<std::size_t>(options.snap_max_share * mesh.mesh.num_vertices()),
-          options.snap_move_angle_deg, options.snap_gain, settle, pool);
+          options.snap_move_angle_deg, options.snap_gain, settle, pool, &mesh_bvh);
       stats.snapped += snap.snapped;
       unsnapped = snap.failed;
       if (snap.snapped == 0) break;
@@ -785,7 +786,7 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
       const auto pins_start = Clock::now();
       const relaxation::PinStats pins =
           relaxation::pin_far_points(mesh, reference, free, tether, tether_r2, options.pin_far_ratio,
-                                     options.pin_tether, options.pin_min_angle_deg, pool);
+                                     options.pin_tether, options.pin_min_angle_deg, pool, &mesh_bvh);
       stats.pinned += pins.pinned;
       ++stats.pin_passes;
       pinning = pins.candidates > 0;
@@ -941,7 +942,7 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
     const relaxation::GapStats gaps = relaxation::repair_gaps(
         mesh, reference, free, snapped, options.gap_far_ratio,
         static_cast<std::size_t>(options.gap_max_share * mesh.mesh.num_vertices()), options.gap_min_angle_deg,
-        options.gap_gain, options.gap_nudge_deg, unsnapped, pool);
+        options.gap_gain, options.gap_nudge_deg, unsnapped, pool, &mesh_bvh);
     stats.gap_flips += gaps.flips + gaps.input_flips;
     stats.gap_moves += gaps.moves + gaps.input_moves;
     stats.seconds_gaps = seconds_since(gaps_start);
