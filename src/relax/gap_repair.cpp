@@ -331,6 +331,7 @@ GapStats repair_gaps(EvolvingMesh& e, const ReferenceMesh& r, const std::vector<
   };
   std::vector<Tri> before, after, rest;
   std::vector<Index> ring, starts;
+  std::size_t repairs_made = 0;
   std::vector<Index> rest_faces;
   // Whether flipping h (with `before` and `after` set to its two triangles before and after)
   // takes no vertex of R near the quad farther than allowed2 from the mesh.
@@ -359,10 +360,58 @@ GapStats repair_gaps(EvolvingMesh& e, const ReferenceMesh& r, const std::vector<
     starts = {e.refs[a].face, e.refs[b].face, e.refs[cc].face, e.refs[dd].face};
     return flip_probe.worst_increase(starts, centre, radius, before, after, rest) < allowed2;
   };
-  std::size_t repairs = 0;
+  // Sets `before` and `after` to the two triangles of h's quad before and after flipping h;
+  // false if h cannot be flipped (boundary, feature, or the flip would duplicate an edge).
+  auto flip_quad = [&](Index h) {
+    if (m.is_boundary_edge(h) || m.is_feature_edge(h) || !m.is_flip_ok(h)) return false;
+    const Index o = HalfedgeMesh::opposite(h);
+    const Index a = m.from_vertex(h), b = m.to_vertex(h), cc = m.to_vertex(m.next(h)),
+                dd = m.to_vertex(m.next(o));
+    before = {triangle_of(e, a, b, cc), triangle_of(e, b, a, dd)};
+    after = {triangle_of(e, a, dd, cc), triangle_of(e, dd, b, cc)};
+    return true;
+  };
+  // Sets `after` to `fan` (the triangles around a vertex, the vertex first) with the vertex moved
+  // to `hit`; true if every triangle stays acceptable and keeps its orientation.
+  auto move_fan = [&](const std::vector<Tri>& fan, const SurfaceDescent::Result& hit) {
+    const Vec3& y = hit.position;
+    after = fan;
+    for (std::size_t j = 0; j < fan.size(); ++j) {
+      after[j].x[0] = y;
+      after[j].face[0] = hit.point.face;
+      if (!acceptable(after[j]) || !(dot(cross(after[j].x[1] - y, after[j].x[2] - y),
+                                         cross(fan[j].x[1] - fan[j].x[0], fan[j].x[2] - fan[j].x[0])) > 0.0))
+        return false;
+    }
+    return true;
+  };
+  // The fan of v as triangles (v first); false if v has fewer than three neighbours.
+  auto fan_of = [&](Index v, std::vector<Tri>& fan) {
+    ring.clear();
+    m.for_each_outgoing(v, [&](Index hh) { ring.push_back(m.to_vertex(hh)); });
+    const std::size_t n = ring.size();
+    if (n < 3) return false;
+    fan.clear();
+    for (std::size_t j = 0; j < n; ++j) fan.push_back(triangle_of(e, v, ring[j], ring[(j + 1) % n]));
+    return true;
+  };
+  // Applies the chosen change (a flip of best_flip, or best_vertex moved to best_point).
+  auto apply = [&](Index best_flip, Index best_vertex, const SurfacePoint& best_point, std::size_t& flips,
+                   std::size_t& moves) {
+    if (best_flip != HalfedgeMesh::kInvalid) {
+      m.flip(best_flip);
+      ++flips;
+      ++repairs_made;
+    } else if (best_vertex != kInvalidIndex) {
+      e.refs[best_vertex] = best_point;
+      e.positions[best_vertex] = r.point(best_point);
+      ++moves;
+      ++repairs_made;
+    }
+  };
 
   for (const Candidate& c : candidates) {
-    if (repairs >= max_repairs) break;
+    if (repairs_made >= max_repairs) break;
     const Index f = c.face;
     const auto fv = m.face_vertices(f);
     const Tri t = triangle_of(e, fv[0], fv[1], fv[2]);
@@ -382,13 +431,7 @@ GapStats repair_gaps(EvolvingMesh& e, const ReferenceMesh& r, const std::vector<
     // Flips of the triangle's edges.
     const Index h0 = m.face_halfedge(f);
     for (Index h = h0, k = 0; k < 3; h = m.next(h), ++k) {
-      if (m.is_boundary_edge(h) || m.is_feature_edge(h) || !m.is_flip_ok(h)) continue;
-      const Index o = HalfedgeMesh::opposite(h);
-      const Index a = m.from_vertex(h), b = m.to_vertex(h), cc = m.to_vertex(m.next(h)),
-                  dd = m.to_vertex(m.next(o));
-      before = {triangle_of(e, a, b, cc), triangle_of(e, b, a, dd)};
-      after = {triangle_of(e, a, dd, cc), triangle_of(e, dd, b, cc)};
-      if (!acceptable(after[0]) || !acceptable(after[1])) continue;
+      if (!flip_quad(h) || !acceptable(after[0]) || !acceptable(after[1])) continue;
       // `before` holds the candidate, so its largest squared distance is at least d2 and
       // new_worst < best <= gain² d2 implies the gain over it.
       const double new_worst = worst_of(after);
@@ -404,29 +447,13 @@ GapStats repair_gaps(EvolvingMesh& e, const ReferenceMesh& r, const std::vector<
     for (std::size_t k = 0; k < 3; ++k) {
       const Index v = fv[k];
       if (!free[v] || locked[v] || !(far.weight[k] > 0.0)) continue;
-      ring.clear();
-      m.for_each_outgoing(v, [&](Index hh) { ring.push_back(m.to_vertex(hh)); });
-      const std::size_t n = ring.size();
-      if (n < 3 || m.is_boundary_vertex(v)) continue;
-      before.clear();
-      for (std::size_t j = 0; j < n; ++j) before.push_back(triangle_of(e, v, ring[j], ring[(j + 1) % n]));
+      if (m.is_boundary_vertex(v) || !fan_of(v, before)) continue;
       for (const double scale : {1.0, std::min(1.0 / far.weight[k], kMaxWeightGain)}) {
-        const Vec3 goal = e.positions[v] + scale * offset;
-        const SurfaceDescent::Result hit = descent.nearest(goal, e.refs[v].face);
-        const Vec3 y = hit.position;
-        after = before;
-        bool ok = true;
-        for (std::size_t j = 0; j < n && ok; ++j) {
-          after[j].x[0] = y;
-          after[j].face[0] = hit.point.face;
-          ok = acceptable(after[j]) &&
-               dot(cross(after[j].x[1] - y, after[j].x[2] - y),
-                   cross(before[j].x[1] - before[j].x[0], before[j].x[2] - before[j].x[0])) > 0.0;
-        }
-        if (!ok) continue;
+        const SurfaceDescent::Result hit = descent.nearest(e.positions[v] + scale * offset, e.refs[v].face);
+        if (!move_fan(before, hit)) continue;
         const double new_worst = worst_of(after);  // the fan holds the candidate (see the flips)
         if (!(new_worst < best)) continue;
-        if (!(move_probe.worst_increase(e, v, y, hit.point.face) < allowed2)) continue;
+        if (!(move_probe.worst_increase(e, v, hit.position, hit.point.face) < allowed2)) continue;
         best = new_worst;
         best_flip = HalfedgeMesh::kInvalid;
         best_vertex = v;
@@ -444,12 +471,9 @@ GapStats repair_gaps(EvolvingMesh& e, const ReferenceMesh& r, const std::vector<
          k < 3 && nudge && best_flip == HalfedgeMesh::kInvalid && best_vertex == kInvalidIndex && !nudged;
          ++k) {
       const Index h = edges[k];
-      if (m.is_boundary_edge(h) || m.is_feature_edge(h) || !m.is_flip_ok(h)) continue;
-      const Index o = HalfedgeMesh::opposite(h);
+      if (!flip_quad(h)) continue;
       const Index a = m.from_vertex(h), b = m.to_vertex(h), cc = m.to_vertex(m.next(h)),
-                  dd = m.to_vertex(m.next(o));
-      before = {triangle_of(e, a, b, cc), triangle_of(e, b, a, dd)};
-      after = {triangle_of(e, a, dd, cc), triangle_of(e, dd, b, cc)};
+                  dd = m.to_vertex(m.next(HalfedgeMesh::opposite(h)));
       if (acceptable(after[0]) && acceptable(after[1])) continue;  // tried above
       if (!roughly_acceptable(after[0]) || !roughly_acceptable(after[1])) continue;
       const double new_worst = worst_of(after);  // `before` holds the candidate (see above)
@@ -458,31 +482,15 @@ GapStats repair_gaps(EvolvingMesh& e, const ReferenceMesh& r, const std::vector<
       const Index pair[2] = {m.face(h), m.face(HalfedgeMesh::opposite(h))};
       for (const Index q : {a, b, cc, dd}) {
         if (nudged || !free[q] || locked[q] || m.is_boundary_vertex(q)) continue;
-        ring.clear();
-        Vec3 centroid{0.0, 0.0, 0.0};
-        m.for_each_outgoing(q, [&](Index hh) {
-          ring.push_back(m.to_vertex(hh));
-          centroid = centroid + e.positions[m.to_vertex(hh)];
-        });
-        const std::size_t n = ring.size();
-        if (n < 3) continue;
-        centroid = centroid / static_cast<double>(n);
         std::vector<Tri>& fan = rest;
-        fan.clear();
-        for (std::size_t j = 0; j < n; ++j) fan.push_back(triangle_of(e, q, ring[j], ring[(j + 1) % n]));
+        if (!fan_of(q, fan)) continue;
+        Vec3 centroid{0.0, 0.0, 0.0};
+        for (const Index u : ring) centroid = centroid + e.positions[u];
+        centroid = centroid / static_cast<double>(ring.size());
         for (const double share : {0.5, 1.0}) {
           const SurfaceDescent::Result hit =
               descent.nearest(e.positions[q] + share * (centroid - e.positions[q]), e.refs[q].face);
-          const Vec3 y = hit.position;
-          after = fan;
-          bool ok = true;
-          for (std::size_t j = 0; j < n && ok; ++j) {
-            after[j].x[0] = y;
-            after[j].face[0] = hit.point.face;
-            ok = acceptable(after[j]) &&
-                 dot(cross(after[j].x[1] - y, after[j].x[2] - y),
-                     cross(fan[j].x[1] - fan[j].x[0], fan[j].x[2] - fan[j].x[0])) > 0.0;
-          }
+          bool ok = move_fan(fan, hit);
           // The pair's triangle without q must pass the floor as it is.
           for (const Index g : pair) {
             const auto gv = m.face_vertices(g);
@@ -496,7 +504,8 @@ GapStats repair_gaps(EvolvingMesh& e, const ReferenceMesh& r, const std::vector<
             if (gv[0] != q && gv[1] != q && gv[2] != q)
               worst = std::max(worst, worst_of({triangle_of(e, gv[0], gv[1], gv[2])}));
           }
-          if (!(worst < allowed2) || !(move_probe.worst_increase(e, q, y, hit.point.face) < allowed2))
+          if (!(worst < allowed2) ||
+              !(move_probe.worst_increase(e, q, hit.position, hit.point.face) < allowed2))
             continue;
           e.refs[q] = hit.point;
           e.positions[q] = r.point(hit.point);
@@ -507,22 +516,13 @@ GapStats repair_gaps(EvolvingMesh& e, const ReferenceMesh& r, const std::vector<
       if (nudged) {
         ++stats.flips;
         ++stats.moves;
-        ++repairs;
+        ++repairs_made;
       } else {
         m.flip(h);  // back to the edge of a and b
       }
     }
     if (nudged) continue;
-    if (best_flip != HalfedgeMesh::kInvalid) {
-      m.flip(best_flip);
-      ++stats.flips;
-      ++repairs;
-    } else if (best_vertex != kInvalidIndex) {
-      e.refs[best_vertex] = best_point;
-      e.positions[best_vertex] = r.point(best_point);
-      ++stats.moves;
-      ++repairs;
-    }
+    apply(best_flip, best_vertex, best_point, stats.flips, stats.moves);
   }
 
   // Vertices of R the snap left far from the mesh: the same flips and moves, judged by the
@@ -580,7 +580,7 @@ GapStats repair_gaps(EvolvingMesh& e, const ReferenceMesh& r, const std::vector<
                    [](const FarPoint& a, const FarPoint& b) { return a.distance > b.distance; });
   for (const FarPoint& candidate : far_points) {
     const Index f = candidate.face;
-    if (repairs >= max_repairs) break;
+    if (repairs_made >= max_repairs) break;
     if (m.is_deleted_face(f)) continue;
     const Vec3& p = candidate.point;
     const auto fv = m.face_vertices(f);
@@ -616,14 +616,8 @@ GapStats repair_gaps(EvolvingMesh& e, const ReferenceMesh& r, const std::vector<
     SurfacePoint best_point;
     const Index h0 = m.face_halfedge(f);
     for (Index h = h0, k = 0; k < 3; h = m.next(h), ++k) {
-      if (m.is_boundary_edge(h) || m.is_feature_edge(h) || !m.is_flip_ok(h)) continue;
-      const Index o = HalfedgeMesh::opposite(h);
-      const Index a = m.from_vertex(h), b = m.to_vertex(h), cc = m.to_vertex(m.next(h)),
-                  dd = m.to_vertex(m.next(o));
-      before = {triangle_of(e, a, b, cc), triangle_of(e, b, a, dd)};
-      after = {triangle_of(e, a, dd, cc), triangle_of(e, dd, b, cc)};
-      if (!acceptable(after[0]) || !acceptable(after[1])) continue;
-      const double reach = distance2({f, m.face(o)}, after);
+      if (!flip_quad(h) || !acceptable(after[0]) || !acceptable(after[1])) continue;
+      const double reach = distance2({f, m.face(HalfedgeMesh::opposite(h))}, after);
       if (!(reach < best) || !(worst_of(after) < allowed2) || !flip_keeps_input(h)) continue;
       best = reach;
       best_flip = h;
@@ -634,46 +628,22 @@ GapStats repair_gaps(EvolvingMesh& e, const ReferenceMesh& r, const std::vector<
     for (std::size_t k = 0; k < 3; ++k) {
       const Index v = fv[k];
       if (!free[v] || locked[v] || !(weight[k] > 0.0) || m.is_boundary_vertex(v)) continue;
-      ring.clear();
-      m.for_each_outgoing(v, [&](Index hh) { ring.push_back(m.to_vertex(hh)); });
-      const std::size_t n = ring.size();
-      if (n < 3) continue;
-      before.clear();
+      if (!fan_of(v, before)) continue;
       fan_faces.clear();
       m.for_each_outgoing(v, [&](Index hh) { fan_faces.push_back(m.face(hh)); });
-      for (std::size_t j = 0; j < n; ++j) before.push_back(triangle_of(e, v, ring[j], ring[(j + 1) % n]));
       for (const double scale : {1.0, std::min(1.0 / weight[k], kMaxWeightGain)}) {
         const SurfaceDescent::Result hit = descent.nearest(e.positions[v] + scale * offset, e.refs[v].face);
-        const Vec3 y = hit.position;
-        after = before;
-        bool ok = true;
-        for (std::size_t j = 0; j < n && ok; ++j) {
-          after[j].x[0] = y;
-          after[j].face[0] = hit.point.face;
-          ok = acceptable(after[j]) &&
-               dot(cross(after[j].x[1] - y, after[j].x[2] - y),
-                   cross(before[j].x[1] - before[j].x[0], before[j].x[2] - before[j].x[0])) > 0.0;
-        }
-        if (!ok) continue;
+        if (!move_fan(before, hit)) continue;
         const double reach = distance2(fan_faces, after);
         if (!(reach < best) || !(worst_of(after) < allowed2)) continue;
-        if (!(move_probe.worst_increase(e, v, y, hit.point.face) < allowed2)) continue;
+        if (!(move_probe.worst_increase(e, v, hit.position, hit.point.face) < allowed2)) continue;
         best = reach;
         best_flip = HalfedgeMesh::kInvalid;
         best_vertex = v;
         best_point = hit.point;
       }
     }
-    if (best_flip != HalfedgeMesh::kInvalid) {
-      m.flip(best_flip);
-      ++stats.input_flips;
-      ++repairs;
-    } else if (best_vertex != kInvalidIndex) {
-      e.refs[best_vertex] = best_point;
-      e.positions[best_vertex] = r.point(best_point);
-      ++stats.input_moves;
-      ++repairs;
-    }
+    apply(best_flip, best_vertex, best_point, stats.input_flips, stats.input_moves);
   }
   return stats;
 }
