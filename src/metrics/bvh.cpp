@@ -109,6 +109,13 @@ struct Box {
   }
 };
 
+// Whether the BVH takes triangle t of mesh: valid indices and finite corners.
+bool is_usable(const TriangleMesh& mesh, const Triangle& t) {
+  return metrics::classify_face(t, mesh.positions.size()) != metrics::FaceKind::kInvalidIndex &&
+         is_finite(mesh.positions[t[0]]) && is_finite(mesh.positions[t[1]]) &&
+         is_finite(mesh.positions[t[2]]);
+}
+
 }  // namespace
 
 Vec3 closest_point_on_triangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
@@ -309,15 +316,10 @@ struct TriangleBvh::Impl {
 };
 
 TriangleBvh::TriangleBvh(const TriangleMesh& mesh, int threads) : impl_(std::make_unique<Impl>()) {
-  const std::size_t nv = mesh.positions.size();
   impl_->slot_of_face.assign(mesh.faces.size(), ~std::uint32_t{0});
   std::vector<Index> usable;
   for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
-    const Triangle& t = mesh.faces[f];
-    if (metrics::classify_face(t, nv) == metrics::FaceKind::kInvalidIndex) continue;
-    if (!is_finite(mesh.positions[t[0]]) || !is_finite(mesh.positions[t[1]]) ||
-        !is_finite(mesh.positions[t[2]]))
-      continue;
+    if (!is_usable(mesh, mesh.faces[f])) continue;
     usable.push_back(static_cast<Index>(f));
   }
   const auto n = static_cast<std::uint32_t>(usable.size());
@@ -360,14 +362,8 @@ void TriangleBvh::refit(const TriangleMesh& mesh) {
     throw std::invalid_argument(
         fmt::format("TriangleBvh::refit: the mesh has {} faces, the BVH was built for {}", mesh.faces.size(),
                     b.slot_of_face.size()));
-  const std::size_t nv = mesh.positions.size();
-  auto usable = [&](const Triangle& t) {
-    return metrics::classify_face(t, nv) != metrics::FaceKind::kInvalidIndex &&
-           is_finite(mesh.positions[t[0]]) && is_finite(mesh.positions[t[1]]) &&
-           is_finite(mesh.positions[t[2]]);
-  };
   for (std::size_t f = 0; f < mesh.faces.size(); ++f)
-    if (usable(mesh.faces[f]) != (b.slot_of_face[f] != ~std::uint32_t{0}))
+    if (is_usable(mesh, mesh.faces[f]) != (b.slot_of_face[f] != ~std::uint32_t{0}))
       throw std::invalid_argument(
           fmt::format("TriangleBvh::refit: face {} is {} usable than when the BVH was built", f,
                       b.slot_of_face[f] == ~std::uint32_t{0} ? "now" : "no longer"));
