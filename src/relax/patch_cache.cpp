@@ -38,6 +38,39 @@ void PatchCache::insert(std::shared_ptr<const CachedPatch> patch) {
       throw InvalidInput(fmt::format("patch cache: patch covers face {} but the reference mesh has {} faces",
                                      f, by_face_.size()));
   std::unique_lock lock(mutex_);
+  insert_locked(std::move(patch));
+}
+
+void PatchCache::stage(std::shared_ptr<const CachedPatch> patch, std::uint64_t order) {
+  if (!patch) return;
+  staged_.store(true, std::memory_order_relaxed);
+  const std::lock_guard lock(staging_mutex_);
+  staging_.emplace_back(order, std::move(patch));
+}
+
+void PatchCache::publish() {
+  std::vector<std::pair<std::uint64_t, std::shared_ptr<const CachedPatch>>> staged;
+  {
+    const std::lock_guard lock(staging_mutex_);
+    staged.swap(staging_);
+  }
+  // Equal keys and faces (one request staged twice) build equal patches: either order will do.
+  std::sort(staged.begin(), staged.end(), [](const auto& a, const auto& b) {
+    if (a.first != b.first) return a.first < b.first;
+    return a.second->reference_faces() < b.second->reference_faces();
+  });
+  std::unique_lock lock(mutex_);
+  epoch_.fetch_add(1, std::memory_order_relaxed);
+  for (auto& [order, patch] : staged) {
+    for (Index f : patch->reference_faces())
+      if (f >= by_face_.size())
+        throw InvalidInput(fmt::format(
+            "patch cache: patch covers face {} but the reference mesh has {} faces", f, by_face_.size()));
+    insert_locked(std::move(patch));
+  }
+}
+
+void PatchCache::insert_locked(std::shared_ptr<const CachedPatch> patch) {
   const std::size_t bytes = charged_bytes(*patch);
   while (patches_ > 0 && bytes_ + bytes > limit_) {
     evict_least_recently_used();

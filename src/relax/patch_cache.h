@@ -130,6 +130,16 @@ class PatchCache {
   //! max(limit, size of one patch).
   void insert(std::shared_ptr<const CachedPatch> patch);
 
+  //! Staged insertion, for results that must not depend on the order of concurrent calls: a
+  //! staged patch stays invisible to find() until publish(), which inserts all staged patches in
+  //! ascending `order` (ties: by their faces), so the cache's content, slots and evictions depend
+  //! only on what was staged, not on which thread staged it first. From the first stage() on, the
+  //! access stamps are the publication count, the same for every lookup between two publish()
+  //! calls (eviction ties go by slot).
+  void stage(std::shared_ptr<const CachedPatch> patch, std::uint64_t order);
+  //! Inserts the staged patches (see stage()); call when no find() or stage() runs.
+  void publish();
+
   [[nodiscard]] PatchCacheStats stats() const;
   //! What a patch counts against the limit: its memory_bytes() plus the cache's index entries.
   [[nodiscard]] static std::size_t charged_bytes(const CachedPatch& patch);
@@ -141,13 +151,22 @@ class PatchCache {
     std::uint32_t slot;  // the patch
     Index local;         // the face's position in the patch's reference_faces()
   };
-  std::uint64_t tick() const { return clock_.fetch_add(1, std::memory_order_relaxed) + 1; }
-  void evict_least_recently_used();  // exclusive lock held
+  std::uint64_t tick() const {
+    return staged_.load(std::memory_order_relaxed) ? epoch_.load(std::memory_order_relaxed)
+                                                   : clock_.fetch_add(1, std::memory_order_relaxed) + 1;
+  }
+  void insert_locked(std::shared_ptr<const CachedPatch> patch);  // exclusive lock held
+  void evict_least_recently_used();                              // exclusive lock held
 
   std::size_t limit_;
   double evict_fraction_;
   mutable std::shared_mutex mutex_;
   mutable std::atomic<std::uint64_t> clock_{0};
+  // Staging: patches waiting for publish() with their order keys, under their own mutex.
+  std::atomic<bool> staged_{false};
+  std::atomic<std::uint64_t> epoch_{0};
+  std::mutex staging_mutex_;
+  std::vector<std::pair<std::uint64_t, std::shared_ptr<const CachedPatch>>> staging_;
   // Guarded by mutex_: slots (null when free), free slot ids, per-face lists of slot ids in
   // insertion order, and the accounting.
   std::vector<std::shared_ptr<const CachedPatch>> slots_;

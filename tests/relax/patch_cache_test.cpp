@@ -165,6 +165,54 @@ TEST(PatchCache, CleanupEvictsTheOldestFifthRoundedUp) {
   }
 }
 
+TEST(PatchCache, StagedPatchesAppearOnlyAtPublish) {
+  PatchCache cache(100, 1 << 20);
+  cache.insert(make({1, 2}, 100, 0));
+  cache.stage(make({1, 2, 3}, 100, 1), 7);
+  auto any = [](const CachedPatch&, Index) { return true; };
+  // Staged: invisible, the older patch still serves face 1 and face 3 has none.
+  EXPECT_EQ(id_of(cache.find(1, any)), 0);
+  EXPECT_EQ(cache.find(3, any), nullptr);
+  EXPECT_EQ(cache.stats().patches, 1U);
+  cache.publish();
+  EXPECT_EQ(id_of(cache.find(1, any)), 1);  // the newest of equal keys
+  EXPECT_EQ(id_of(cache.find(3, any)), 1);
+  EXPECT_EQ(cache.stats().patches, 2U);
+  cache.publish();  // nothing staged: nothing changes
+  EXPECT_EQ(cache.stats().patches, 2U);
+}
+
+// The ids of the patches that serve faces 0..n-1 after a run of staged rounds, with every round's
+// patches staged in the order given by `permute` (which shuffles them differently per run).
+std::vector<int> staged_history(int rounds, int per_round, std::uint64_t shuffle_seed) {
+  const std::size_t each = PatchCache::charged_bytes(*make({0, 1}, 100, 0));
+  PatchCache cache(1000, each * 12);  // holds 12 of them: cleanups run
+  Rng rng(shuffle_seed);
+  auto any = [](const CachedPatch&, Index) { return true; };
+  std::vector<int> served;
+  for (int round = 0; round < rounds; ++round) {
+    std::vector<int> ids(static_cast<std::size_t>(per_round));
+    for (int k = 0; k < per_round; ++k) ids[static_cast<std::size_t>(k)] = round * per_round + k;
+    for (std::size_t k = ids.size(); k > 1; --k) std::swap(ids[k - 1], ids[rng.below(k)]);
+    for (int id : ids) {
+      const auto f = static_cast<Index>((id * 7) % 40);
+      cache.stage(make({f, f + 1}, 100, id), static_cast<std::uint64_t>(id % 5));  // equal keys too
+    }
+    // Lookups between publications stamp all patches alike: their order must not matter.
+    for (Index f = 0; f < 40; f += 3) (void)cache.find(f, any);
+    cache.publish();
+    for (Index f = 0; f < 41; ++f) served.push_back(id_of(cache.find(f, any)));
+  }
+  served.push_back(static_cast<int>(cache.stats().evictions));
+  return served;
+}
+
+TEST(PatchCache, PublishedContentDoesNotDependOnTheStagingOrder) {
+  const std::vector<int> first = staged_history(6, 9, 1);
+  EXPECT_GT(first.back(), 0);  // cleanups ran
+  for (std::uint64_t seed : {2U, 3U, 4U}) EXPECT_EQ(staged_history(6, 9, seed), first) << seed;
+}
+
 TEST(PatchCache, MemoryStaysWithinTheLimitPlusOnePatch) {
   Rng rng(3);
   const std::size_t limit = 10000;
