@@ -246,9 +246,9 @@ Command add_remesh_command(CLI::App& parent) {
       ->check(CLI::NonNegativeNumber);
   app->add_option(
          "--relocation", args->relocation,
-         "How relaxed vertices return onto the input: 'trace' (straightest paths; deterministic, no memory) "
-         "or 'patch' (the paper's mean-value-parametrised patches with a cache; slower, and the output can "
-         "then depend on --threads)")
+         "How relaxed vertices return onto the input: 'trace' (straightest paths, no memory) or 'patch' "
+         "(the paper's mean-value-parametrised patches with a cache, bounded by --patch-cache-mb; slower); "
+         "both give the same output for any --threads")
       ->capture_default_str()
       ->check(CLI::IsMember({"trace", "patch"}));
   app->add_option(

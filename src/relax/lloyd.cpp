@@ -775,6 +775,24 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
     if (!constant_density) update_rho();
   };
 
+  // A parallel pass over `chunks` chunks, in waves of a fixed number of chunks when the relocator
+  // learns as it goes (patches): what a wave built is published before the next starts, so each
+  // vertex sees the same cache for any thread count, and the later waves reuse the earlier ones'
+  // patches.
+  const std::size_t wave_vertices = relocator->publish_interval();
+  const std::size_t wave_chunks = wave_vertices > 0 ? std::max<std::size_t>(1, wave_vertices / kChunk) : 0;
+  auto run_waves = [&](std::size_t chunks, const auto& body) {
+    if (wave_chunks == 0) {
+      pool.run(chunks, body);
+      return;
+    }
+    for (std::size_t first = 0; first < chunks; first += wave_chunks) {
+      pool.run(std::min(wave_chunks, chunks - first),
+               [&](std::size_t c, int thread) { body(first + c, thread); });
+      relocator->publish();
+    }
+  };
+
   stats.seconds_setup = seconds_since(setup_start);
   // A pass that finds no far input vertex ends the pinning: the relaxation only smooths from
   // then on, and on meshes without thin tips (most CAD models) the later passes cost time for
@@ -808,8 +826,9 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
       for (std::size_t k = 0; k < coloring->classes(); ++k) {
         const std::span<const Index> members = coloring->members(k);
         const std::size_t chunks = chunks_of(members.size());
-        pool.run(chunks, [&](std::size_t c, int thread) {
+        run_waves(chunks, [&](std::size_t c, int thread) {
           Workspace& w = workspaces[static_cast<std::size_t>(thread)];
+          relocator->begin_batch();
           // Counted locally and stored once: neighbouring chunks' counters share cache lines.
           ChunkStats cs;
           const std::size_t end = std::min(members.size(), (c + 1) * kChunk);
@@ -834,8 +853,9 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
         first_chunk += chunks;
       }
     } else {
-      pool.run(chunks_of(nv), [&](std::size_t c, int thread) {
+      run_waves(chunks_of(nv), [&](std::size_t c, int thread) {
         Workspace& w = workspaces[static_cast<std::size_t>(thread)];
+        relocator->begin_batch();
         const std::size_t end = std::min<std::size_t>(nv, (c + 1) * kChunk);
         for (std::size_t i = c * kChunk; i < end; ++i) {
           const auto v = static_cast<Index>(i);
@@ -930,6 +950,7 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
         ++improved;
       }
       stats.polished += improved;
+      relocator->publish();
       if (improved == 0) break;
       if (options.flip_between_iterations) flip();
     }

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <bit>
 #include <cmath>
 #include <numeric>
 
@@ -597,6 +598,31 @@ RequestScratch& request_scratch() {
   return scratch;
 }
 
+// Per thread: the patches built in the current batch (Relocator::begin_batch) of one relocator,
+// valid while no publish() has happened since the batch began.
+struct BatchPatches {
+  const void* owner = nullptr;
+  std::uint64_t generation = 0;
+  std::vector<std::shared_ptr<const CachedPatch>> patches;
+};
+
+BatchPatches& batch_patches() {
+  thread_local BatchPatches batch;
+  return batch;
+}
+
+// The order of a staged patch: a hash of the request it was built for (a patch is a function of
+// its request), so the order of publication does not depend on which thread built it first.
+std::uint64_t request_key(const RelocationRequest& q) {
+  std::uint64_t key = 0x243f6a8885a308d3ULL;
+  auto mix = [&key](std::uint64_t x) { key ^= x + 0x9e3779b97f4a7c15ULL + (key << 6U) + (key >> 2U); };
+  for (const SurfacePoint& p : q.refs) {
+    mix(p.face);
+    for (double b : p.bary) mix(std::bit_cast<std::uint64_t>(b));
+  }
+  return key;
+}
+
 class PatchRelocator final : public Relocator {
  public:
   PatchRelocator(const ReferenceMesh& reference, const PatchOptions& options)
@@ -624,19 +650,37 @@ class PatchRelocator final : public Relocator {
     // The request's parameter points in the patch found: u[0] for v, u[1], u[2] for the others.
     std::array<Vec2, 3> u{};
     Index t0 = kInvalidIndex;
-    std::shared_ptr<const CachedPatch> cached = cache_.find(
-        start, groups, [&](const CachedPatch& cp, Index local, std::span<const PatchCache::GroupHit> hits) {
-          const auto& patch = static_cast<const Patch&>(cp);
-          const double r2 = square(std::max(options_.reuse_radius, patch.own_radius));
-          u[0] = patch.parameter_point(local, q.refs[0].bary);
-          if (squared_norm(u[0]) > r2) return false;
-          for (std::size_t k = 0; k < 2; ++k) {
-            u[k + 1] = patch.parameter_point(hits[k].local, targets[k][hits[k].member].bary);
-            if (squared_norm(u[k + 1]) > r2) return false;
-          }
-          t0 = local;
-          return true;
-        });
+    auto accept = [&](const CachedPatch& cp, Index local, std::span<const PatchCache::GroupHit> hits) {
+      const auto& patch = static_cast<const Patch&>(cp);
+      const double r2 = square(std::max(options_.reuse_radius, patch.own_radius));
+      u[0] = patch.parameter_point(local, q.refs[0].bary);
+      if (squared_norm(u[0]) > r2) return false;
+      for (std::size_t k = 0; k < 2; ++k) {
+        u[k + 1] = patch.parameter_point(hits[k].local, targets[k][hits[k].member].bary);
+        if (squared_norm(u[k + 1]) > r2) return false;
+      }
+      t0 = local;
+      return true;
+    };
+    std::shared_ptr<const CachedPatch> cached = cache_.find(start, groups, accept);
+    // Staged: the patches this batch built itself (newest first), which the cache holds back.
+    BatchPatches& batch = batch_patches();
+    const bool batch_valid = options_.staged && batch.owner == this &&
+                             batch.generation == generation_.load(std::memory_order_relaxed);
+    if (!cached && batch_valid) {
+      for (auto it = batch.patches.rbegin(); it != batch.patches.rend() && !cached; ++it) {
+        const Index local = (*it)->local_face(start);
+        if (local == kInvalidIndex) continue;
+        std::array<PatchCache::GroupHit, 2> hits{};
+        bool covered = true;
+        for (std::size_t g = 0; g < 2 && covered; ++g) {
+          for (std::size_t m = 0; m < groups[g].size() && hits[g].local == kInvalidIndex; ++m)
+            hits[g] = PatchCache::GroupHit{(*it)->local_face(groups[g][m]), m};
+          covered = hits[g].local != kInvalidIndex;
+        }
+        if (covered && accept(**it, local, hits)) cached = *it;
+      }
+    }
     // A cached patch may still be too small for this target: then build one around it.
     for (int attempt = 0; attempt < 2; ++attempt) {
       const bool from_cache = cached != nullptr;
@@ -665,7 +709,12 @@ class PatchRelocator final : public Relocator {
         }
         patch.own_radius = std::sqrt(r2);  // set before it is shared: immutable from here on
         cached = std::move(built.patch);
-        cache_.insert(cached);
+        if (options_.staged) {
+          cache_.stage(cached, request_key(q));
+          if (batch_valid) batch.patches.push_back(cached);
+        } else {
+          cache_.insert(cached);
+        }
       }
       const auto& patch = static_cast<const Patch&>(*cached);
       const Vec2 target = q.beta[0] * u[0] + q.beta[1] * u[1] + q.beta[2] * u[2];
@@ -701,6 +750,22 @@ class PatchRelocator final : public Relocator {
     return out;
   }
 
+  void publish() override {
+    if (!options_.staged) return;
+    cache_.publish();
+    generation_.fetch_add(1, std::memory_order_relaxed);  // the batches' own patches are in the cache now
+  }
+  void begin_batch() const override {
+    if (!options_.staged) return;
+    BatchPatches& batch = batch_patches();
+    batch.owner = this;
+    batch.generation = generation_.load(std::memory_order_relaxed);
+    batch.patches.clear();
+  }
+  [[nodiscard]] std::size_t publish_interval() const override {
+    return options_.staged ? options_.publish_interval : 0;
+  }
+
   [[nodiscard]] RelocatorStats stats() const override {
     const PatchCacheStats c = cache_.stats();
     RelocatorStats s;
@@ -723,6 +788,7 @@ class PatchRelocator final : public Relocator {
   mutable std::atomic<std::size_t> hits_{0};
   mutable std::atomic<std::size_t> misses_{0};
   mutable std::atomic<std::size_t> failures_{0};
+  std::atomic<std::uint64_t> generation_{0};  // publications so far
 };
 
 }  // namespace

@@ -39,6 +39,11 @@ struct PatchOptions {
   //! built for, which near a feature can be larger): the mean value map is most distorted near
   //! the fixed circular boundary. 1 accepts any patch that covers the faces.
   double reuse_radius = 0.5;
+  //! New patches reach the cache only at Relocator::publish() (PatchCache::stage), so that the
+  //! results do not depend on the order of concurrent calls; false: at once (the paper).
+  bool staged = false;
+  //! Staged: relocations per publication in a parallel pass (Relocator::publish_interval).
+  std::size_t publish_interval = 128;
 };
 
 //! A parametrised disk of R. Local face t is reference face reference_faces()[t], with its
@@ -144,8 +149,9 @@ PatchLocation locate_in_patch(const Patch& patch, Index start, const std::array<
 
 //! The paper's relocator: for the target triangle with refs (r_i, r_j, r_k) find or build a patch
 //! containing their faces, map u* = Σ β_k u(r_k) and locate it. Thread-safe; the patch cache is
-//! shared, so the result can depend on which patch was cached, i.e. on the order of the calls
-//! (deterministic for a fixed call sequence, e.g. one thread).
+//! shared, so the result can depend on which patch was cached. Unstaged, that is the order of
+//! the calls (deterministic for a fixed call sequence, e.g. one thread); staged, only the patches
+//! published before the call.
 std::unique_ptr<Relocator> make_patch_relocator(const ReferenceMesh& reference, const PatchOptions& options);
 
 }  // namespace isoremesh::relaxation

@@ -59,6 +59,7 @@ std::unique_ptr<Relocator> make_relocator(RelocationMethod method, const Referen
     case RelocationMethod::patch: {
       PatchOptions patch;
       patch.cache_bytes = options.patch_cache_bytes;
+      patch.staged = options.staged_patches;
       return make_patch_relocator(reference, patch);
     }
   }

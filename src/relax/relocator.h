@@ -49,16 +49,32 @@ struct RelocatorStats {
 
 struct RelocatorOptions {
   std::size_t patch_cache_bytes = std::size_t{256} << 20;  //!< patch cache cleanup threshold (paper: 256 MB)
+  //! Patches: the cache takes new patches only at publish(), so that a relocation depends on the
+  //! request and on what was published, not on the order of concurrent calls (the result does
+  //! not depend on the thread count). false: the paper's cache, shared at once; then the result
+  //! depends on the call order.
+  bool staged_patches = true;
 };
 
 //! A relocation method. relocate() is called concurrently from many threads. Tracing gives the
-//! same answer for the same request regardless of call order (results do not depend on the
-//! thread count); the patch method's answer depends on which patch its shared cache returns, so
-//! it is reproducible only for the same call sequence (e.g. one thread).
+//! same answer for the same request regardless of call order. The patch method's answer depends
+//! on which patch its cache returns: with RelocatorOptions::staged_patches only on the patches
+//! published before the call, else on the call sequence (reproducible with one thread).
 class Relocator {
  public:
   virtual ~Relocator() = default;
   [[nodiscard]] virtual Relocation relocate(const RelocationRequest& request) const = 0;
+  //! Makes what the relocate() calls since the last publish() built (patches) available to the
+  //! calls after it. Call it between parallel passes, when no relocate() runs.
+  virtual void publish() {}
+  //! The relocations on this thread until its next begin_batch() form a batch, run in order by
+  //! one thread (a fixed share of a pass, whatever the thread count): besides what was
+  //! published, they may reuse what the batch built itself. Without it they reuse only what was
+  //! published.
+  virtual void begin_batch() const {}
+  //! How many relocations a parallel pass should run between two publish() calls (a fixed
+  //! number, not one per thread, so that results do not depend on the thread count); 0: no need.
+  [[nodiscard]] virtual std::size_t publish_interval() const { return 0; }
   //! A snapshot of the counters; safe to call while relocate() runs elsewhere.
   [[nodiscard]] virtual RelocatorStats stats() const { return {}; }
 };

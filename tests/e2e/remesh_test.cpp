@@ -145,8 +145,8 @@ TEST(Remesh, FeatureToleranceFollowsACurvedLineAndKeepsKinks) {
 
 // The automatic tolerance (the default with crease detection on): at 120 vertices uniform spacing
 // cuts the plate's hole by more than kAutoFeatureTrigger, so the hole's rim is refined; at 600 it
-// does not, and the result is the same as with the tolerance off (and the same corners). Without crease detection the
-// default is off.
+// does not, and the result is the same as with the tolerance off (and the same corners). Without crease
+// detection the default is off.
 TEST(Remesh, TheDefaultToleranceRefinesOnlyBadlyCutLines) {
   const TriangleMesh input = shapes::plane_with_hole(1.0, 0.25, 32);
   const FeatureSkeletonInfo lines = extract_feature_skeleton(input, {});
@@ -227,6 +227,22 @@ TEST(Remesh, DeterministicAcrossThreadCounts) {
   options.iterations = 20;
   options.seed = 5;
   expect_same_for_one_and_two_threads(input, options);
+}
+
+TEST(Remesh, PatchRelocationIsDeterministicAcrossThreadCounts) {
+  // The paper's relocation with its shared cache, with features (patches meet barriers) and a
+  // cache small enough to evict.
+  const TriangleMesh input = shapes::capped_cylinder(1.0, 3.0, 48, 8, 8);
+  RemeshOptions options;
+  options.target_vertices = 900;
+  options.iterations = 15;
+  options.feature_angle_deg = 40.0;
+  options.relocation = RelocationMethod::patch;
+  options.patch_cache_mb = 1;
+  expect_same_for_one_and_two_threads(input, options);
+  options.feature_angle_deg = -1.0;
+  options.target_vertices = 700;
+  expect_same_for_one_and_two_threads(shapes::uv_torus(1.0, 0.35, 60, 30), options);
 }
 
 TEST(Remesh, RejectsBadOptions) {

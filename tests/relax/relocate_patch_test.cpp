@@ -761,7 +761,7 @@ TEST(RelaxWithPatches, PlaneKeepsFixedVerticesAndImproves) {
   for (std::size_t v = 0; v < e.refs.size(); ++v) ASSERT_TRUE(same_point(e.refs[v], again.refs[v])) << v;
 }
 
-TEST(RelaxWithPatches, SphereStaysOnSurfaceAndImprovesWithThreads) {
+TEST(RelaxWithPatches, SphereStaysOnSurfaceAndImprovesTheSameForAnyThreadCount) {
   Rng rng(17);
   const TriangleMesh sphere = shapes::icosphere(4, 1.0);
   const ReferenceMesh r = ReferenceMesh::build(sphere);
@@ -769,6 +769,8 @@ TEST(RelaxWithPatches, SphereStaysOnSurfaceAndImprovesWithThreads) {
   jitter(start, r, rng, 0.05);
   const double before = mean_min_angle(start);
   std::vector<double> after;
+  std::vector<EvolvingMesh> results;
+  std::vector<RelaxStats> all_stats;
   for (int threads : {1, 2, 4}) {
     EvolvingMesh e = start;
     RelaxOptions options;
@@ -783,10 +785,19 @@ TEST(RelaxWithPatches, SphereStaysOnSurfaceAndImprovesWithThreads) {
     after.push_back(mean_min_angle(e));
     EXPECT_GT(after.back(), before + 5.0) << threads << " threads";
     for (const Vec3& p : e.positions) EXPECT_NEAR(norm(p), 1.0, 0.01);
+    all_stats.push_back(stats);
+    results.push_back(std::move(e));
   }
-  // The cache makes results depend on the schedule, but only within the method's accuracy.
-  EXPECT_NEAR(after[1], after[0], 0.5);
-  EXPECT_NEAR(after[2], after[0], 0.5);
+  // New patches are published between fixed waves of vertices, so every relocation sees the same
+  // cache whatever the schedule: the results are bit-identical, and so are the cache counters.
+  for (std::size_t k = 1; k < results.size(); ++k) {
+    EXPECT_EQ(results[k].positions, results[0].positions) << k;
+    EXPECT_EQ(results[k].mesh.triangles(), results[0].mesh.triangles()) << k;
+    EXPECT_EQ(all_stats[k].relocation.cache_hits, all_stats[0].relocation.cache_hits) << k;
+    EXPECT_EQ(all_stats[k].relocation.cache_misses, all_stats[0].relocation.cache_misses) << k;
+  }
+  // Reuse stays high: the waves' own patches serve their later vertices.
+  EXPECT_GT(all_stats[0].relocation.cache_hits, 20 * all_stats[0].relocation.cache_misses);
 }
 
 }  // namespace
