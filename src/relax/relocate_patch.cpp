@@ -601,7 +601,7 @@ RequestScratch& request_scratch() {
 // Per thread: the patches built in the current batch (Relocator::begin_batch) of one relocator,
 // valid while no publish() has happened since the batch began.
 struct BatchPatches {
-  const void* owner = nullptr;
+  std::uint64_t owner = 0;  // PatchRelocator::instance_ (not an address, which a later one may reuse)
   std::uint64_t generation = 0;
   std::vector<std::shared_ptr<const CachedPatch>> patches;
 };
@@ -665,7 +665,7 @@ class PatchRelocator final : public Relocator {
     std::shared_ptr<const CachedPatch> cached = cache_.find(start, groups, accept);
     // Staged: the patches this batch built itself (newest first), which the cache holds back.
     BatchPatches& batch = batch_patches();
-    const bool batch_valid = options_.staged && batch.owner == this &&
+    const bool batch_valid = options_.staged && batch.owner == instance_ &&
                              batch.generation == generation_.load(std::memory_order_relaxed);
     if (!cached && batch_valid) {
       for (auto it = batch.patches.rbegin(); it != batch.patches.rend() && !cached; ++it) {
@@ -758,7 +758,7 @@ class PatchRelocator final : public Relocator {
   void begin_batch() const override {
     if (!options_.staged) return;
     BatchPatches& batch = batch_patches();
-    batch.owner = this;
+    batch.owner = instance_;
     batch.generation = generation_.load(std::memory_order_relaxed);
     batch.patches.clear();
   }
@@ -789,6 +789,12 @@ class PatchRelocator final : public Relocator {
   mutable std::atomic<std::size_t> misses_{0};
   mutable std::atomic<std::size_t> failures_{0};
   std::atomic<std::uint64_t> generation_{0};  // publications so far
+  const std::uint64_t instance_ = next_instance();
+
+  static std::uint64_t next_instance() {
+    static std::atomic<std::uint64_t> count{0};
+    return count.fetch_add(1, std::memory_order_relaxed) + 1;
+  }
 };
 
 }  // namespace
