@@ -14,6 +14,7 @@
 #include "preprocess/density.h"
 #include "preprocess/feature_grading.h"
 #include "preprocess/preprocess.h"
+#include "preprocess/surface_grading.h"
 #include "relax/lloyd.h"
 #include "resample/nonuniform_sampling.h"
 #include "resample/resample.h"
@@ -52,6 +53,12 @@ RemeshResult remesh(const TriangleMesh& input, const RemeshOptions& options) {
   const double feature_tolerance = options.feature_tolerance != kFeatureToleranceAuto
                                        ? options.feature_tolerance
                                    : options.feature_angle_deg >= 0.0 ? kDefaultFeatureTolerance
+                                                                      : 0.0;
+  if (!(options.surface_tolerance >= 0.0) && options.surface_tolerance != kSurfaceToleranceAuto)
+    throw InvalidOptions("the surface tolerance must be non-negative");
+  const double surface_tolerance = options.surface_tolerance != kSurfaceToleranceAuto
+                                       ? options.surface_tolerance
+                                   : options.feature_angle_deg >= 0.0 ? kDefaultSurfaceTolerance
                                                                       : 0.0;
   if (!(options.density_exponent >= 0.0)) throw InvalidOptions("the density exponent must be non-negative");
   if (options.slice && !(options.slice_spacing > 0.0 && std::isfinite(options.slice_spacing)))
@@ -129,6 +136,13 @@ RemeshResult remesh(const TriangleMesh& input, const RemeshOptions& options) {
     }
     FeatureGradingStats graded = grade_density_at_features(reference, grading);
     if (grading.trigger > 0.0) chord_backbones = std::move(graded.refined_backbones);
+  }
+  if (surface_tolerance > 0.0) {
+    SurfaceGradingOptions grading;
+    grading.target_vertices = options.target_vertices;
+    grading.tolerance = surface_tolerance * reference.bbox_diagonal;
+    grading.gradation = kDefaultSurfaceGradation;
+    grade_density_at_surface(reference, grading);
   }
   if (options.slice) {
     // The density statistics stay over the input's vertices, not the interpolated cut points.

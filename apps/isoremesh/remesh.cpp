@@ -46,6 +46,7 @@ struct RemeshArgs {
   std::string feature_relaxation = "surface";
   std::size_t patch_cache_mb = RemeshOptions{}.patch_cache_mb;
   double feature_tolerance = RemeshOptions{}.feature_tolerance;
+  double surface_tolerance = RemeshOptions{}.surface_tolerance;
   double pin_far = RemeshOptions{}.pin_far_ratio;
   double snap_far = RemeshOptions{}.snap_far_ratio;
   double snap_min_angle = RemeshOptions{}.snap_min_angle_deg;
@@ -91,6 +92,7 @@ int run_remesh(const RemeshArgs& args) {
                                : args.feature_relaxation == "surface" ? FeatureRelaxation::surface
                                                                       : FeatureRelaxation::frozen;
   options.feature_tolerance = args.feature_tolerance;
+  options.surface_tolerance = args.surface_tolerance;
   options.pin_far_ratio = args.pin_far;
   options.snap_far_ratio = args.snap_far;
   options.snap_min_angle_deg = args.snap_min_angle;
@@ -220,6 +222,31 @@ Command add_remesh_command(CLI::App& parent) {
          "cut by more than 0.002 (small holes), the others as in the paper, and turns become corners only "
          "where the surface on both sides keeps at least 30 degrees; a value given applies to all lines; 0 "
          "or 'off': uniform spacing as in the paper")
+      ->type_name("T|off");
+  app->add_option_function<std::string>(
+         "--surface-tolerance",
+         [args](const std::string& value) {
+           if (value == "off") {
+             args->surface_tolerance = 0.0;
+             return;
+           }
+           double t = -1.0;
+           std::size_t used = 0;
+           try {
+             t = std::stod(value, &used);
+           } catch (const std::exception&) {
+             used = 0;
+           }
+           if (used != value.size() || !(t >= 0.0) || !std::isfinite(t))
+             throw CLI::ValidationError("--surface-tolerance",
+                                        "expects a non-negative number or 'off': " + value);
+           args->surface_tolerance = t;
+         },
+         "Raise the density where the surface bends so much (fillets, small rounds) that output edges of the "
+         "budget spacing would sag from it by more than T, a fraction of the bounding-box diagonal (the "
+         "sag of an edge of length h across curvature k is k*h^2/8, plus the input's own faceting), graded "
+         "out gently; the vertex count stays N, so the rest gets slightly coarser. Default with --features: "
+         "0.0014; without --features off; 0 or 'off': off")
       ->type_name("T|off");
   app->add_option(
          "--feature-edges", args->feature_edges,

@@ -54,6 +54,15 @@ inline constexpr double kAutoFeatureTrigger = 0.002;
 //! that the surface next to a refined line (a small hole's wall, a chamfer) follows it.
 inline constexpr double kAutoFeatureGradation = 0.15;
 
+//! RemeshOptions::surface_tolerance's default: kDefaultSurfaceTolerance when crease detection is
+//! on (feature_angle_deg >= 0, CAD mode), off otherwise.
+inline constexpr double kSurfaceToleranceAuto = -1.0;
+//! The automatic surface tolerance, a fraction of the bounding-box diagonal.
+inline constexpr double kDefaultSurfaceTolerance = 0.0014;
+//! ... with the density raise graded out this gently (the allowed spacing grows by this much per
+//! unit of distance from the curved parts, SurfaceGradingOptions::gradation).
+inline constexpr double kDefaultSurfaceGradation = 0.15;
+
 struct RemeshOptions {
   std::size_t target_vertices = 0;  //!< N, the exact vertex count of the result (required)
   int iterations = 100;             //!< Lloyd iterations (paper: 100)
@@ -82,6 +91,16 @@ struct RemeshOptions {
   //! with crease detection on, kDefaultFeatureTolerance on the lines uniform spacing would cut by
   //! more than kAutoFeatureTrigger, off otherwise (README, "Feature tolerance").
   double feature_tolerance = kFeatureToleranceAuto;
+  //! Surface tolerance: where the surface bends so much that the budget spacing would cut it by
+  //! more than this fraction of the bounding-box diagonal (an output edge across a fillet of
+  //! curvature κ sags by κh²/8, plus the input's own faceting there), the density is raised so
+  //! that the spacing keeps the sag within it, fading out with a bounded gradation; the budget
+  //! stays N, so the rest gets a little coarser. A model, not a bound: the longest edges of the
+  //! relaxed mesh exceed the spacing (fandisk → 4000 with 0.0014: Hausdorff 1.57–1.73e-3 on
+  //! seeds 1–10, 1.8–2.1e-3 off). 0: off. kSurfaceToleranceAuto (the default):
+  //! kDefaultSurfaceTolerance with crease detection on, off otherwise (README, "Surface
+  //! tolerance").
+  double surface_tolerance = kSurfaceToleranceAuto;
   RelocationMethod relocation = RelocationMethod::trace;  //!< see RelocationMethod
   //! Whether and how feature vertices move along their input feature line (they always stay
   //! exactly on it, in order, and corners never move). `surface` is the default because it gives

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -179,6 +180,44 @@ TEST(Remesh, TheDefaultToleranceRefinesOnlyBadlyCutLines) {
   expect_same_for_one_and_two_threads(input, options);
 }
 
+// The surface tolerance (default with --features): a capped cylinder whose side the budget spacing
+// cuts by more than the default tolerance gets a denser side, which then follows the input more
+// closely; without --features it is off (the same output as with it off explicitly).
+TEST(Remesh, TheDefaultSurfaceToleranceRefinesTheCurvedSide) {
+  const TriangleMesh input = shapes::capped_cylinder(1.0, 1.0, 128, 16);
+  const std::size_t kN = 400;
+  RemeshOptions options;
+  options.feature_angle_deg = 40.0;
+  ASSERT_EQ(options.surface_tolerance, kSurfaceToleranceAuto);
+  RemeshOptions off = options;
+  off.surface_tolerance = 0.0;
+  const RemeshResult with = check_run(input, kN, {48.0, 25.0}, options);
+  const RemeshResult without = check_run(input, kN, {48.0, 25.0}, off);
+  // On the side, away from the rims (whose chords are the feature lines' business): output
+  // vertices, and how far the input's vertices at mid-height are from the output.
+  auto side_vertices = [](const RemeshResult& r) {
+    std::size_t n = 0;
+    for (const Vec3& p : r.mesh.positions) n += std::hypot(p.x, p.y) > 0.99 && std::abs(p.z) < 0.4 ? 1 : 0;
+    return n;
+  };
+  auto side_error = [&](const RemeshResult& r) {
+    const TriangleBvh bvh(r.mesh);
+    double e = 0.0;
+    for (const Vec3& p : input.positions)
+      if (std::abs(p.z) < 1e-9 && std::hypot(p.x, p.y) > 0.99) e = std::max(e, bvh.closest(p).distance);
+    return e;
+  };
+  EXPECT_GT(side_vertices(with), side_vertices(without) + side_vertices(without) / 10);
+  EXPECT_LT(side_error(with), 0.9 * side_error(without));
+  RemeshOptions plain;
+  RemeshOptions plain_off = plain;
+  plain_off.surface_tolerance = 0.0;
+  EXPECT_EQ(check_run(input, kN, {48.0, 25.0}, plain).mesh.positions,
+            check_run(input, kN, {48.0, 25.0}, plain_off).mesh.positions);
+  options.target_vertices = kN;
+  expect_same_for_one_and_two_threads(input, options);
+}
+
 TEST(Remesh, SlicedCadCylinderWithFeatures) {
   // A CAD-style tessellation: one ring of needles (height 3, width 0.13) and fans of slivers on
   // the caps. Slicing must keep the exact count, the topology, the crease circles and the surface
@@ -238,6 +277,9 @@ TEST(Remesh, RejectsBadOptions) {
   options.slice = true;
   options.slice_spacing = 0.0;
   EXPECT_THROW(remesh(shapes::icosphere(1), options), InvalidOptions);  // no grid spacing
+  options.slice = false;
+  options.surface_tolerance = -0.5;
+  EXPECT_THROW(remesh(shapes::icosphere(1), options), InvalidOptions);  // a negative surface tolerance
 }
 
 }  // namespace
