@@ -237,7 +237,13 @@ CellCentroid weighted_cell_centroid(const FlatRing& ring, double rho_centre, std
   CellCentroid result;
   result.status = voronoi_cell(ring, clip, work);
   if (result.status != CellStatus::ok) return result;
-  if (rho_ring.empty()) {
+  // A fan whose density is the same positive value at all its vertices (most of a mesh whose
+  // density is raised only locally) takes the constant-density path: the weight cancels from the
+  // centroid and scales the mass.
+  const bool uniform_fan =
+      !rho_ring.empty() && rho_centre > 0.0 &&
+      std::all_of(rho_ring.begin(), rho_ring.end(), [&](double rho) { return rho == rho_centre; });
+  if (rho_ring.empty() || uniform_fan) {
     // Constant density: the convexity test that settles simplicity and the centroid sums share
     // one pass over the polygon.
     bool convex = false;
@@ -246,7 +252,9 @@ CellCentroid weighted_cell_centroid(const FlatRing& ring, double rho_centre, std
       result.status = CellStatus::self_intersecting;
       return result;
     }
-    return centroid_from_sums(sums);
+    result = centroid_from_sums(sums);
+    if (uniform_fan) result.mass *= rho_centre;
+    return result;
   }
   if (!is_simple_polygon(work.polygon)) {
     result.status = CellStatus::self_intersecting;
