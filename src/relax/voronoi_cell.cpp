@@ -188,34 +188,50 @@ double density_in_fan(const FlatRing& ring, double rho_centre, std::span<const d
          beta[2] * rho_ring[static_cast<std::size_t>(k)];
 }
 
-CellCentroid fan_weighted_centroid(std::span<const Vec2> polygon, std::span<const double> rho_polygon,
-                                   double rho_centre) {
+namespace {
+
+// density_in_fan(ring, rho_centre, rho_ring, p) bit for bit, with FlatRing::sector_of() inline
+// and its cross products reused: in sector i, cross(p, q_{i+1}) = −cross(q_{i+1}, p) and
+// cross(q_i, p) are exactly the numerators of fan_barycentric().
+double density_at(const FlatRing& ring, double rho_centre, std::span<const double> rho_ring, Vec2 p) {
+  const std::size_t n = ring.q.size();
+  const Vec2* q = ring.q.data();
+  const double c_first = cross(q[0], p);
+  double c_here = c_first;
+  for (std::size_t i = 0; i < n; ++i) {
+    const bool last = i + 1 == n;
+    const double c_next = last ? c_first : cross(q[i + 1], p);
+    if (c_here >= 0.0 && c_next < 0.0) {
+      const std::size_t k = last ? 0 : i + 1;
+      const double area = cross(q[i], q[k]);
+      const double ba = -c_next / area;
+      const double bb = c_here / area;
+      const auto beta = clamp_barycentric({1.0 - ba - bb, ba, bb});
+      return beta[0] * rho_centre + beta[1] * rho_ring[i] + beta[2] * rho_ring[k];
+    }
+    c_here = c_next;
+  }
+  return density_in_fan(ring, rho_centre, rho_ring, p);  // sector_of()'s polar-angle fallback
+}
+
+// One triangle (0, a, b) of fan_weighted_centroid(), accumulated into mass, mx, my.
+inline void add_weighted_triangle(Vec2 a, Vec2 b, double ra, double rb, double rho_centre, double& mass,
+                                  double& mx, double& my) {
+  const double sigma = rho_centre + ra + rb;
+  if (!(sigma > 0.0)) return;  // zero density: the triangle has no mass
+  // Mass A·σ/3 and centroid Σ_k (σ + ρ_k) P_k / (4σ) of a triangle with linear density; the
+  // origin's term vanishes.
+  const double area = 0.5 * cross(a, b);
+  const double tri_mass = area * sigma / 3.0;
+  const double wa = (sigma + ra) / (4.0 * sigma);
+  const double wb = (sigma + rb) / (4.0 * sigma);
+  mass += tri_mass;
+  mx += tri_mass * (wa * a.x + wb * b.x);
+  my += tri_mass * (wa * a.y + wb * b.y);
+}
+
+CellCentroid weighted_result(double mass, double mx, double my) {
   CellCentroid result;
-  const std::size_t m = polygon.size();
-  if (m < 3) {
-    result.status = CellStatus::no_mass;
-    return result;
-  }
-  double mass = 0.0;
-  double mx = 0.0;
-  double my = 0.0;
-  for (std::size_t i = 0; i < m; ++i) {
-    const Vec2 a = polygon[i];
-    const Vec2 b = polygon[(i + 1) % m];
-    const double ra = rho_polygon[i];
-    const double rb = rho_polygon[(i + 1) % m];
-    const double sigma = rho_centre + ra + rb;
-    if (!(sigma > 0.0)) continue;  // zero density: the triangle has no mass
-    // Mass A·σ/3 and centroid Σ_k (σ + ρ_k) P_k / (4σ) of a triangle with linear density; the
-    // origin's term vanishes.
-    const double area = 0.5 * cross(a, b);
-    const double tri_mass = area * sigma / 3.0;
-    const double wa = (sigma + ra) / (4.0 * sigma);
-    const double wb = (sigma + rb) / (4.0 * sigma);
-    mass += tri_mass;
-    mx += tri_mass * (wa * a.x + wb * b.x);
-    my += tri_mass * (wa * a.y + wb * b.y);
-  }
   result.mass = mass;
   if (!(mass > 0.0) || !std::isfinite(mass)) {
     result.status = CellStatus::no_mass;
@@ -225,6 +241,26 @@ CellCentroid fan_weighted_centroid(std::span<const Vec2> polygon, std::span<cons
   result.status = std::isfinite(result.centroid.x) && std::isfinite(result.centroid.y) ? CellStatus::ok
                                                                                        : CellStatus::no_mass;
   return result;
+}
+
+}  // namespace
+
+CellCentroid fan_weighted_centroid(std::span<const Vec2> polygon, std::span<const double> rho_polygon,
+                                   double rho_centre) {
+  const std::size_t m = polygon.size();
+  if (m < 3) {
+    CellCentroid result;
+    result.status = CellStatus::no_mass;
+    return result;
+  }
+  double mass = 0.0;
+  double mx = 0.0;
+  double my = 0.0;
+  for (std::size_t i = 0; i < m; ++i) {
+    const std::size_t j = i + 1 < m ? i + 1 : 0;
+    add_weighted_triangle(polygon[i], polygon[j], rho_polygon[i], rho_polygon[j], rho_centre, mass, mx, my);
+  }
+  return weighted_result(mass, mx, my);
 }
 
 CellCentroid fan_centroid(std::span<const Vec2> polygon) {
@@ -260,10 +296,30 @@ CellCentroid weighted_cell_centroid(const FlatRing& ring, double rho_centre, std
     result.status = CellStatus::self_intersecting;
     return result;
   }
-  work.rho.resize(work.polygon.size());
-  for (std::size_t i = 0; i < work.polygon.size(); ++i)
-    work.rho[i] = density_in_fan(ring, rho_centre, rho_ring, work.polygon[i]);
-  return fan_weighted_centroid(work.polygon, work.rho, rho_centre);
+  // fan_weighted_centroid() over the densities at the cell vertices, each evaluated once as the
+  // loop reaches it (the same arithmetic in the same order).
+  const std::size_t m = work.polygon.size();
+  if (m < 3) {
+    result.status = CellStatus::no_mass;
+    return result;
+  }
+  const Vec2* polygon = work.polygon.data();
+  work.rho.resize(m);  // kept for the caller, as the densities at the cell vertices
+  double* rho = work.rho.data();
+  const double rho_first = density_at(ring, rho_centre, rho_ring, polygon[0]);
+  rho[0] = rho_first;
+  double ra = rho_first;
+  double mass = 0.0;
+  double mx = 0.0;
+  double my = 0.0;
+  for (std::size_t i = 0; i < m; ++i) {
+    const bool last = i + 1 == m;
+    const double rb =
+        last ? rho_first : (rho[i + 1] = density_at(ring, rho_centre, rho_ring, polygon[i + 1]));
+    add_weighted_triangle(polygon[i], polygon[last ? 0 : i + 1], ra, rb, rho_centre, mass, mx, my);
+    ra = rb;
+  }
+  return weighted_result(mass, mx, my);
 }
 
 FanLocation locate_in_fan(const FlatRing& ring, Vec2 target, double shrink) {
