@@ -32,14 +32,21 @@ std::array<double, 3> clamp_barycentric(std::array<double, 3> beta) {
 void clip_to_left(Vec2 a, Vec2 b, const std::vector<Vec2>& in, std::vector<Vec2>& out) {
   out.clear();
   const std::size_t n = in.size();
+  if (n == 0) return;
   const Vec2 dir = b - a;
+  // Each vertex's side is computed once and carried to the edge that ends there.
+  const Vec2 first = in[0];
+  const double d_first = cross(dir, first - a);
+  Vec2 p = first;
+  double dp = d_first;
   for (std::size_t i = 0; i < n; ++i) {
-    const Vec2 p = in[i];
-    const Vec2 q = in[(i + 1) % n];
-    const double dp = cross(dir, p - a);
-    const double dq = cross(dir, q - a);
+    const bool last = i + 1 == n;
+    const Vec2 q = last ? first : in[i + 1];
+    const double dq = last ? d_first : cross(dir, q - a);
     if (dp >= 0.0) out.push_back(p);
     if ((dp >= 0.0) != (dq >= 0.0)) out.push_back(p + (dp / (dp - dq)) * (q - p));
+    p = q;
+    dp = dq;
   }
 }
 
@@ -196,21 +203,21 @@ namespace {
 double density_at(const FlatRing& ring, double rho_centre, std::span<const double> rho_ring, Vec2 p) {
   const std::size_t n = ring.q.size();
   const Vec2* q = ring.q.data();
+  auto in_sector = [&](std::size_t i, std::size_t k, double c_here, double c_next) {
+    const double area = cross(q[i], q[k]);
+    const double ba = -c_next / area;
+    const double bb = c_here / area;
+    const auto beta = clamp_barycentric({1.0 - ba - bb, ba, bb});
+    return beta[0] * rho_centre + beta[1] * rho_ring[i] + beta[2] * rho_ring[k];
+  };
   const double c_first = cross(q[0], p);
   double c_here = c_first;
-  for (std::size_t i = 0; i < n; ++i) {
-    const bool last = i + 1 == n;
-    const double c_next = last ? c_first : cross(q[i + 1], p);
-    if (c_here >= 0.0 && c_next < 0.0) {
-      const std::size_t k = last ? 0 : i + 1;
-      const double area = cross(q[i], q[k]);
-      const double ba = -c_next / area;
-      const double bb = c_here / area;
-      const auto beta = clamp_barycentric({1.0 - ba - bb, ba, bb});
-      return beta[0] * rho_centre + beta[1] * rho_ring[i] + beta[2] * rho_ring[k];
-    }
+  for (std::size_t i = 0; i + 1 < n; ++i) {
+    const double c_next = cross(q[i + 1], p);
+    if (c_here >= 0.0 && c_next < 0.0) return in_sector(i, i + 1, c_here, c_next);
     c_here = c_next;
   }
+  if (c_here >= 0.0 && c_first < 0.0) return in_sector(n - 1, 0, c_here, c_first);
   return density_in_fan(ring, rho_centre, rho_ring, p);  // sector_of()'s polar-angle fallback
 }
 
