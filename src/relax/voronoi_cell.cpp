@@ -200,7 +200,8 @@ namespace {
 // density_in_fan(ring, rho_centre, rho_ring, p) bit for bit, with FlatRing::sector_of() inline
 // and its cross products reused: in sector i, cross(p, q_{i+1}) = −cross(q_{i+1}, p) and
 // cross(q_i, p) are exactly the numerators of fan_barycentric().
-double density_at(const FlatRing& ring, double rho_centre, std::span<const double> rho_ring, Vec2 p) {
+[[gnu::always_inline]] inline double density_at(const FlatRing& ring, double rho_centre,
+                                                std::span<const double> rho_ring, Vec2 p) {
   const std::size_t n = ring.q.size();
   const Vec2* q = ring.q.data();
   auto in_sector = [&](std::size_t i, std::size_t k, double c_here, double c_next) {
