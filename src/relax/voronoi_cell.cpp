@@ -276,6 +276,41 @@ CellCentroid fan_centroid(std::span<const Vec2> polygon) {
   return centroid_from_sums(polygon_sums(polygon, convex));
 }
 
+namespace {
+
+// fan_weighted_centroid() over the densities at the cell vertices, each evaluated once as the
+// loop reaches it (the same arithmetic in the same order). Not inlined, so that the
+// constant-density path of weighted_cell_centroid() keeps a lean frame.
+[[gnu::noinline]] CellCentroid weighted_polygon_centroid(const FlatRing& ring, double rho_centre,
+                                                         std::span<const double> rho_ring,
+                                                         CellWorkspace& work) {
+  const std::size_t m = work.polygon.size();
+  if (m < 3) {
+    CellCentroid result;
+    result.status = CellStatus::no_mass;
+    return result;
+  }
+  const Vec2* polygon = work.polygon.data();
+  work.rho.resize(m);  // kept for the caller, as the densities at the cell vertices
+  double* rho = work.rho.data();
+  const double rho_first = density_at(ring, rho_centre, rho_ring, polygon[0]);
+  rho[0] = rho_first;
+  double ra = rho_first;
+  double mass = 0.0;
+  double mx = 0.0;
+  double my = 0.0;
+  for (std::size_t i = 0; i < m; ++i) {
+    const bool last = i + 1 == m;
+    const double rb =
+        last ? rho_first : (rho[i + 1] = density_at(ring, rho_centre, rho_ring, polygon[i + 1]));
+    add_weighted_triangle(polygon[i], polygon[last ? 0 : i + 1], ra, rb, rho_centre, mass, mx, my);
+    ra = rb;
+  }
+  return weighted_result(mass, mx, my);
+}
+
+}  // namespace
+
 CellCentroid weighted_cell_centroid(const FlatRing& ring, double rho_centre, std::span<const double> rho_ring,
                                     std::span<const std::uint8_t> clip, CellWorkspace& work) {
   CellCentroid result;
@@ -304,30 +339,7 @@ CellCentroid weighted_cell_centroid(const FlatRing& ring, double rho_centre, std
     result.status = CellStatus::self_intersecting;
     return result;
   }
-  // fan_weighted_centroid() over the densities at the cell vertices, each evaluated once as the
-  // loop reaches it (the same arithmetic in the same order).
-  const std::size_t m = work.polygon.size();
-  if (m < 3) {
-    result.status = CellStatus::no_mass;
-    return result;
-  }
-  const Vec2* polygon = work.polygon.data();
-  work.rho.resize(m);  // kept for the caller, as the densities at the cell vertices
-  double* rho = work.rho.data();
-  const double rho_first = density_at(ring, rho_centre, rho_ring, polygon[0]);
-  rho[0] = rho_first;
-  double ra = rho_first;
-  double mass = 0.0;
-  double mx = 0.0;
-  double my = 0.0;
-  for (std::size_t i = 0; i < m; ++i) {
-    const bool last = i + 1 == m;
-    const double rb =
-        last ? rho_first : (rho[i + 1] = density_at(ring, rho_centre, rho_ring, polygon[i + 1]));
-    add_weighted_triangle(polygon[i], polygon[last ? 0 : i + 1], ra, rb, rho_centre, mass, mx, my);
-    ra = rb;
-  }
-  return weighted_result(mass, mx, my);
+  return weighted_polygon_centroid(ring, rho_centre, rho_ring, work);
 }
 
 FanLocation locate_in_fan(const FlatRing& ring, Vec2 target, double shrink) {
