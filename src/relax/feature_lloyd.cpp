@@ -191,6 +191,13 @@ double FeatureRelaxer::density_at(std::uint32_t backbone, double s) const {
   return r_.density_at(point_at(backbone, s));
 }
 
+namespace {
+
+// d^exponent, with the default exponent 2 as one product (as the surface Lloyd weights).
+double density_power(double d, double exponent) { return exponent == 2.0 ? d * d : std::pow(d, exponent); }
+
+}  // namespace
+
 // ∫ s w(s) ds / ∫ w(s) ds over [lo, hi] with w = d^exponent, d linear on each backbone edge:
 // two-point Gauss–Legendre on each piece between backbone vertices.
 double FeatureRelaxer::line_centroid(const Mover& m, double lo, double hi, double exponent) const {
@@ -237,7 +244,7 @@ bool FeatureRelaxer::surface_shift(const EvolvingMesh& e, const Mover& m, double
     if (u == m.after) i_after = static_cast<int>(w.ring.size());
     w.ring.push_back(u);
     w.ring_positions.push_back(e.positions[u]);
-    if (!constant_density_) w.rho_ring.push_back(std::pow(r_.density_at(e.refs[u]), exponent));
+    if (!constant_density_) w.rho_ring.push_back(density_power(r_.density_at(e.refs[u]), exponent));
     const Index link = mesh.next(h);
     const bool c = mesh.is_feature_edge(link) || mesh.is_boundary_edge(link);
     w.clip.push_back(c ? 1 : 0);
@@ -245,7 +252,7 @@ bool FeatureRelaxer::surface_shift(const EvolvingMesh& e, const Mover& m, double
   });
   if (i_before < 0 || i_after < 0) return false;
   if (!flatten_ring(e.positions[v], w.ring_positions, w.flat)) return false;
-  const double rho_v = constant_density_ ? 1.0 : std::pow(r_.density_at(e.refs[v]), exponent);
+  const double rho_v = constant_density_ ? 1.0 : density_power(r_.density_at(e.refs[v]), exponent);
   const auto cell = weighted_cell_centroid(
       w.flat, rho_v, constant_density_ ? std::span<const double>() : std::span<const double>(w.rho_ring),
       any_clip ? std::span<const std::uint8_t>(w.clip) : std::span<const std::uint8_t>(), w.work);
