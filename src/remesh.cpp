@@ -50,10 +50,14 @@ RemeshResult remesh(const TriangleMesh& input, const RemeshOptions& options) {
     throw InvalidOptions("the feature tolerance must be non-negative");
   const bool auto_tolerance =
       options.feature_tolerance == kFeatureToleranceAuto && options.feature_angle_deg >= 0.0;
+  if (!(options.kink_refinement == 0.0 || options.kink_refinement >= 1.0))
+    throw InvalidOptions("the kink refinement must be 0 (off) or at least 1");
   const double feature_tolerance = options.feature_tolerance != kFeatureToleranceAuto
                                        ? options.feature_tolerance
                                    : options.feature_angle_deg >= 0.0 ? kDefaultFeatureTolerance
                                                                       : 0.0;
+  // Kink refinement rides on the feature tolerance (the chord bound it refines to).
+  const bool kink_refinement = options.kink_refinement > 1.0 && feature_tolerance > 0.0;
   if (!(options.surface_tolerance >= 0.0) && options.surface_tolerance != kSurfaceToleranceAuto)
     throw InvalidOptions("the surface tolerance must be non-negative");
   const double surface_tolerance = options.surface_tolerance != kSurfaceToleranceAuto
@@ -134,7 +138,12 @@ RemeshResult remesh(const TriangleMesh& input, const RemeshOptions& options) {
       // point costs fandisk's Min∠ with --corner-angle 60: 20.3 -> 10.2°; README).
       grading.max_rounds = 1;
     }
+    if (kink_refinement) {
+      grading.kink_max_refinement = options.kink_refinement;
+      grading.kink_gradation = kKinkGradation;
+    }
     FeatureGradingStats graded = grade_density_at_features(reference, grading);
+    if (kink_refinement) mark_kink_wedges(reference, kToleranceKinkAngleDeg);
     if (grading.trigger > 0.0) chord_backbones = std::move(graded.refined_backbones);
   }
   if (surface_tolerance > 0.0) {
@@ -188,6 +197,7 @@ RemeshResult remesh(const TriangleMesh& input, const RemeshOptions& options) {
   relax_options.density_exponent = options.density_exponent;
   relax_options.relocation = options.relocation;
   relax_options.patch_cache_mb = options.patch_cache_mb;
+  if (kink_refinement) relax_options.feature_kink_barrier_deg = kToleranceKinkAngleDeg;
   switch (options.feature_relaxation) {
     case FeatureRelaxation::frozen:
       relax_options.feature_relaxation = relaxation::FeatureRelaxation::frozen;

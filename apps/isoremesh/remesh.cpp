@@ -53,6 +53,7 @@ struct RemeshArgs {
   double gap_far = RemeshOptions{}.gap_far_ratio;
   double gap_min_angle = RemeshOptions{}.gap_min_angle_deg;
   double min_feature_length = 0.0;
+  double kink_refinement = 0.0;
   double density_exponent = 2.0;
   bool slice = false;
   double slice_spacing = RemeshOptions{}.slice_spacing;
@@ -99,6 +100,7 @@ int run_remesh(const RemeshArgs& args) {
   options.gap_far_ratio = args.gap_far;
   options.gap_min_angle_deg = args.gap_min_angle;
   options.min_feature_length = args.min_feature_length;
+  options.kink_refinement = args.kink_refinement;
   options.density_exponent = args.density_exponent;
   options.slice = args.slice;
   options.slice_spacing = args.slice_spacing;
@@ -191,6 +193,12 @@ Command add_remesh_command(CLI::App& parent) {
          "--corner-angle", args->corner_angle,
          "Also make a corner where a feature line or boundary turns by more than DEG degrees; off by default")
       ->check(CLI::Range(0.0, 180.0));
+  app->add_option(
+         "--kink-refinement", args->kink_refinement,
+         "Experimental: refine the spacing by up to this factor at feature-line kinks too narrow for a "
+         "corner (a V tip), so that the line comes within the feature tolerance of the tip; 0: off")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   app->add_option("--min-feature-length", args->min_feature_length,
                   "Ignore crease lines shorter than this fraction of the bounding-box diagonal (scan noise); "
                   "boundaries are always kept")

@@ -53,6 +53,8 @@ inline constexpr double kAutoFeatureTrigger = 0.002;
 //! 0.15 per unit of distance, FeatureGradingOptions::gradation; a given tolerance uses 0.3), so
 //! that the surface next to a refined line (a small hole's wall, a chamfer) follows it.
 inline constexpr double kAutoFeatureGradation = 0.15;
+//! The gradation of the density raise around a refined kink (RemeshOptions::kink_refinement).
+inline constexpr double kKinkGradation = 0.3;
 
 //! RemeshOptions::surface_tolerance's default: kDefaultSurfaceTolerance when crease detection is
 //! on (feature_angle_deg >= 0, CAD mode), off otherwise.
@@ -81,6 +83,14 @@ struct RemeshOptions {
   //! Crease lines shorter than this fraction of the bounding-box diagonal are ignored (scan
   //! noise makes many tiny ones); 0 keeps all.
   double min_feature_length = 0.0;
+  //! Kink refinement [R, experimental, 0: off]: with a feature tolerance, kinks of the feature
+  //! lines that stay line vertices (turning by more than kToleranceKinkAngleDeg inside a wedge too
+  //! narrow for a corner, fandisk's 19.4° V tip) get a spacing refined by up to this factor so
+  //! that the chord across the tip meets the tolerance (graded out at kKinkGradation); samples do
+  //! not move past such a kink, and the single face of the narrow wedge at it takes no surface
+  //! sample. Fandisk -> 4000 at 16: the tip's chord 5.7e-3 -> within 1e-3 of the diagonal, but
+  //! the average min angle falls below 53.3 (README; off by default).
+  double kink_refinement = 0.0;
   //! Feature lines are sampled more densely where they bend (tight arcs, small holes), so that
   //! the output's feature chain stays within this fraction of the bounding-box diagonal of the
   //! input's; the density of the surface next to them is raised to match, fading out with a

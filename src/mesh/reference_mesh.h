@@ -49,6 +49,9 @@ struct ReferenceMesh {
   std::vector<std::uint8_t> feature;
   //! Backbones and corners, built from `feature` in pre-processing.
   FeatureSkeleton skeleton;
+  //! Per face, or empty: nonzero where the face takes no surface samples (the narrow strips
+  //! between feature lines, mark_narrow_strips; set after the density, before resampling).
+  std::vector<std::uint8_t> sample_free;
   //! For each reference face, the input face it came from (pre-processing permutes faces), and
   //! for each reference vertex the input vertex.
   std::vector<Index> input_face;

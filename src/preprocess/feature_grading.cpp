@@ -71,7 +71,11 @@ FeatureGradingStats grade_density_at_features(ReferenceMesh& r, const FeatureGra
   struct Source {
     Index vertex;
     double ratio;
+    bool kink;
   };
+  const bool grade_kinks = options.kink_max_refinement > 1.0;
+  const double kink_min_ratio =
+      grade_kinks ? std::min(min_ratio, 1.0 / options.kink_max_refinement) : min_ratio;
   // Sources at the spacing of a density of mass `mass`; `refined` flags their backbones.
   auto find_sources = [&](double mass, std::vector<Source>& sources, std::vector<std::uint8_t>& refined) {
     sources.clear();
@@ -103,10 +107,11 @@ FeatureGradingStats grade_density_at_features(ReferenceMesh& r, const FeatureGra
         }
       }
       for (std::size_t k = 0; k < m; ++k) {
-        if ((!bb.closed && (k == 0 || k + 1 == m)) || kink[k]) continue;
+        if ((!bb.closed && (k == 0 || k + 1 == m)) || (kink[k] && !grade_kinks)) continue;
         const Index v = bb.vertices[k];
         const double s = line.length[k];
-        // The window [s - lo, s + hi] allowed around s.
+        // The window [s - lo, s + hi] allowed around s: up to the next kinks (a kink's own window
+        // spans it, up to the kinks beyond).
         double lo = bb.closed ? 0.5 * line.total() : s,
                hi = bb.closed ? 0.5 * line.total() : line.total() - s;
         for (double x : barriers) {
@@ -131,14 +136,15 @@ FeatureGradingStats grade_density_at_features(ReferenceMesh& r, const FeatureGra
         const double error = chord_error(h);
         worst = std::max(worst, error);
         if (error <= options.tolerance) continue;
-        double good = min_ratio, bad = 1.0;
-        if (chord_error(min_ratio * h) <= options.tolerance) {
+        const double floor_ratio = kink[k] ? kink_min_ratio : min_ratio;
+        double good = floor_ratio, bad = 1.0;
+        if (chord_error(floor_ratio * h) <= options.tolerance) {
           for (int it = 0; it < 30; ++it) {
             const double mid = 0.5 * (good + bad);
             (chord_error(mid * h) <= options.tolerance ? good : bad) = mid;
           }
         }
-        sources.push_back({v, good});
+        sources.push_back({v, good, kink[k] != 0});
       }
       if (worst > options.trigger && sources.size() > first_source)
         refined[line_id] = 1;
@@ -162,15 +168,16 @@ FeatureGradingStats grade_density_at_features(ReferenceMesh& r, const FeatureGra
       }
   }
 
-  auto grade = [&](double mass, const std::vector<Source>& sources) {
-    // The graded sizing field min over sources of (allowed spacing + gradation · distance), where
-    // it is below the spacing of a density of mass `mass` (the caller iterates on the mass).
-    std::vector<double> size(nv, std::numeric_limits<double>::infinity());
+  // The sizing field min over `sources` of (allowed spacing + gradation · distance), where it is
+  // below the spacing of a density of mass `mass`, into `size` (a multi-source Dijkstra).
+  auto sizing = [&](double mass, const std::vector<Source>& sources, bool kinks, double gradation,
+                    std::vector<double>& size) {
     double h_max = 0.0;
     for (Index v = 0; v < nv; ++v) h_max = std::max(h_max, spacing(mass, base[v]));
     using Entry = std::pair<double, Index>;
     std::priority_queue<Entry, std::vector<Entry>, std::greater<>> queue;
     for (const Source& src : sources) {
+      if (src.kink != kinks) continue;
       const double s0 = src.ratio * spacing(mass, base[src.vertex]);
       if (s0 < size[src.vertex]) {
         size[src.vertex] = s0;
@@ -183,17 +190,29 @@ FeatureGradingStats grade_density_at_features(ReferenceMesh& r, const FeatureGra
       if (key > size[u] || key >= h_max) continue;
       for (Index k = offset[u]; k < offset[u + 1]; ++k) {
         const Index w = neighbour[k];
-        const double candidate = key + options.gradation * distance(r.positions[u], r.positions[w]);
+        const double candidate = key + gradation * distance(r.positions[u], r.positions[w]);
         if (candidate < size[w]) {
           size[w] = candidate;
           queue.push({candidate, w});
         }
       }
     }
+  };
+  auto grade = [&](double mass, const std::vector<Source>& sources) {
+    // Line sources grade out at `gradation`, kink sources at `kink_gradation` (their refinement
+    // is deeper, and a gentle slope from it would spend much of the budget); the caller iterates
+    // on the mass.
+    std::vector<double> size(nv, std::numeric_limits<double>::infinity());
+    sizing(mass, sources, false, options.gradation, size);
+    if (grade_kinks) {
+      std::vector<double> kink_size(nv, std::numeric_limits<double>::infinity());
+      sizing(mass, sources, true, options.kink_gradation, kink_size);
+      for (Index v = 0; v < nv; ++v) size[v] = std::min(size[v], kink_size[v]);
+    }
     std::vector<double> graded = base;
     stats.graded_vertices = 0;
     stats.max_factor = 1.0;
-    const double cap = 1.0 / (min_ratio * min_ratio);
+    const double cap = 1.0 / (kink_min_ratio * kink_min_ratio);
     for (Index v = 0; v < nv; ++v) {
       const double h = spacing(mass, base[v]);
       if (!(size[v] < h)) continue;
@@ -221,6 +240,8 @@ FeatureGradingStats grade_density_at_features(ReferenceMesh& r, const FeatureGra
     const double next = mass_of(graded);
     r.density = std::move(graded);
     stats.sources = sources.size();
+    stats.kink_sources = static_cast<std::size_t>(
+        std::count_if(sources.begin(), sources.end(), [](const Source& src) { return src.kink; }));
     stats.refined_backbones = refined;
     stats.rounds = round + 1;
     const bool settled = refined == previous && std::abs(next - mass) <= 1e-3 * mass;
@@ -230,6 +251,42 @@ FeatureGradingStats grade_density_at_features(ReferenceMesh& r, const FeatureGra
   }
   if (stats.refined_backbones.empty()) stats.refined_backbones.assign(skeleton.backbones.size(), 0);
   return stats;
+}
+
+std::size_t mark_kink_wedges(ReferenceMesh& r, double max_turn_deg) {
+  r.sample_free.clear();
+  const FeatureSkeleton& skeleton = r.skeleton;
+  const double max_turn = max_turn_deg * std::numbers::pi / 180.0;
+  std::vector<std::uint8_t> kink(r.num_vertices(), 0);
+  bool any = false;
+  for (const Backbone& bb : skeleton.backbones) {
+    const std::size_t m = bb.vertices.size();
+    for (std::size_t k = 0; k < m; ++k) {
+      if (!bb.closed && (k == 0 || k + 1 == m)) continue;
+      const Vec3& a = r.positions[bb.vertices[(k + m - 1) % m]];
+      const Vec3& b = r.positions[bb.vertices[(k + 1) % m]];
+      if (turn_angle(a, r.positions[bb.vertices[k]], b) > max_turn) {
+        kink[bb.vertices[k]] = 1;
+        any = true;
+      }
+    }
+  }
+  if (!any) return 0;
+  std::vector<std::uint8_t> marked(r.num_faces(), 0);
+  std::size_t count = 0;
+  for (Index f = 0; f < r.num_faces(); ++f) {
+    const Triangle& t = r.faces[f];
+    for (int i = 0; i < 3; ++i) {
+      if (!kink[t[static_cast<std::size_t>(i)]]) continue;
+      if (r.feature[face_edge(f, i)] && r.feature[face_edge(f, (i + 2) % 3)]) {
+        marked[f] = 1;
+        ++count;
+        break;
+      }
+    }
+  }
+  if (count > 0) r.sample_free = std::move(marked);
+  return count;
 }
 
 }  // namespace isoremesh

@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <span>
 #include <unordered_map>
 #include <utility>
@@ -33,7 +34,8 @@ struct EdgePlace {
 
 }  // namespace
 
-FeatureRelaxer::FeatureRelaxer(const EvolvingMesh& e, const ReferenceMesh& r, FeatureRelaxation mode)
+FeatureRelaxer::FeatureRelaxer(const EvolvingMesh& e, const ReferenceMesh& r, FeatureRelaxation mode,
+                               double kink_barrier_deg)
     : r_(r), mode_(mode), slot_(e.mesh.vertices_size(), kNone) {
   if (mode == FeatureRelaxation::frozen) return;
   constant_density_ =
@@ -63,6 +65,18 @@ FeatureRelaxer::FeatureRelaxer(const EvolvingMesh& e, const ReferenceMesh& r, Fe
         edge_place[r.across[fe]] = {b, static_cast<std::uint32_t>(k), !forward};
     }
     line.total = line.length.back();
+    if (kink_barrier_deg > 0.0) {
+      const double max_turn = kink_barrier_deg * std::numbers::pi / 180.0;
+      const std::size_t n = bb.vertices.size();
+      for (std::size_t k = 0; k < n; ++k) {
+        if (!bb.closed && (k == 0 || k + 1 == n)) continue;
+        const Vec3& a = r.positions[bb.vertices[(k + n - 1) % n]];
+        const Vec3& v = r.positions[bb.vertices[k]];
+        const Vec3& c = r.positions[bb.vertices[(k + 1) % n]];
+        const Vec3 in = v - a, out = c - v;
+        if (std::atan2(norm(cross(in, out)), dot(in, out)) > max_turn) line.kinks.push_back(line.length[k]);
+      }
+    }
     // Open: vertices[k] at length[k], the last at the total. Closed: vertices[0] at 0 only.
     for (std::size_t k = 0; k < bb.vertices.size(); ++k)
       vertex_place.insert({bb.vertices[k], {b, line.length[k]}});
@@ -264,9 +278,32 @@ bool FeatureRelaxer::step_one(EvolvingMesh& e, const FeatureStepOptions& options
   const double s_before = neighbour_position(mv, true);
   const double s_after = neighbour_position(mv, false);
   if (!(s_before < mv.s && mv.s < s_after)) return false;
-  const double lo = 0.5 * (s_before + mv.s), hi = 0.5 * (mv.s + s_after);
+  double lo = 0.5 * (s_before + mv.s), hi = 0.5 * (mv.s + s_after);
+  // A barrier kink between v and a neighbour ends v's cell there (a free end).
+  bool at_kink = false;
+  const Line& own_line = lines_[mv.backbone];
+  for (double x : own_line.kinks) {
+    const int wraps = own_line.closed ? 1 : 0;
+    for (int k = -wraps; k <= wraps; ++k) {
+      const double y = x + k * own_line.total;
+      if (y == mv.s) return false;  // a sample on the tip stays there
+      if (y > s_before && y < mv.s && y > lo) {
+        lo = y;
+        at_kink = true;
+      }
+      if (y < s_after && y > mv.s && y < hi) {
+        hi = y;
+        at_kink = true;
+      }
+    }
+  }
   double target = mv.s;
-  if (mode_ == FeatureRelaxation::surface && !mv.on_boundary) {
+  if (at_kink) {
+    target = mv.s + options.line_omega * (line_centroid(mv, lo, hi, line_exponent) - mv.s);
+    // Never onto the kink itself.
+    const double margin = 1e-3 * (hi - lo);
+    target = std::clamp(target, lo + margin, hi - margin);
+  } else if (mode_ == FeatureRelaxation::surface && !mv.on_boundary) {
     double shift = 0.0;
     if (!surface_shift(e, mv, options.density_exponent, shift, w)) return false;
     target = mv.s + options.omega * shift;

@@ -49,7 +49,13 @@ struct FeatureStepOptions {
 //! edges, so a vertex's neighbours along its backbone do not change).
 class FeatureRelaxer {
  public:
-  FeatureRelaxer(const EvolvingMesh& e, const ReferenceMesh& r, FeatureRelaxation mode);
+  //! `kink_barrier_deg` > 0: interior backbone vertices of R whose line turns by more than this
+  //! are barriers (a narrow V tip left as a line vertex): a sample does not move past one, and
+  //! the samples next to it take the line step over their cell cut at the kink (a free end, whose
+  //! 1D equilibrium is half a spacing from it), so that the two sides close in symmetrically
+  //! instead of one sample being pulled onto the tip.
+  FeatureRelaxer(const EvolvingMesh& e, const ReferenceMesh& r, FeatureRelaxation mode,
+                 double kink_barrier_deg = 0.0);
 
   //! Feature vertices that can move (non-corner samples with two feature neighbours on the
   //! same backbone).
@@ -74,6 +80,7 @@ class FeatureRelaxer {
     std::vector<std::uint8_t> forward;  // edges[k] runs from vertices[k] to vertices[k+1]
     double total = 0.0;
     bool closed = false;
+    std::vector<double> kinks;  // arc positions of the barrier kinks, ascending
   };
   struct Mover {
     Index vertex = kInvalidIndex;

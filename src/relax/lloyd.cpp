@@ -678,7 +678,7 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
   std::vector<Index> feature_moved;
   relaxation::FeatureStepOptions feature_step;
   if (options.feature_relaxation != relaxation::FeatureRelaxation::frozen) {
-    feature_relaxer.emplace(mesh, reference, options.feature_relaxation);
+    feature_relaxer.emplace(mesh, reference, options.feature_relaxation, options.feature_kink_barrier_deg);
     stats.feature_movable = feature_relaxer->movable();
     feature_step.line_omega = options.over_relaxation;
     feature_step.density_exponent = options.density_exponent;

@@ -61,6 +61,9 @@ struct RelaxOptions {
   //! How feature (crease and boundary) vertices move: frozen as in the paper, or along their
   //! input backbone polyline after each iteration (relax/feature_lloyd.h).
   relaxation::FeatureRelaxation feature_relaxation = relaxation::FeatureRelaxation::frozen;
+  //! Turn (degrees) above which interior backbone vertices are barriers for feature moves
+  //! (FeatureRelaxer); 0: none.
+  double feature_kink_barrier_deg = 0.0;
   //! Error pins (relax/error_pins.h): before iterations 10, 30, 50 and 70% of the way (runs of
   //! at least 10 iterations), every input vertex farther from the mesh than this many edge
   //! lengths (of the nearest triangle) gets a nearby free vertex moved onto it, which then stays

@@ -13,9 +13,10 @@
 
 namespace isoremesh {
 
-//! The mass of face f (ALGORITHM §3.5): D_T = area·(d0+d1+d2)/3.
+//! The mass of face f (ALGORITHM §3.5): D_T = area·(d0+d1+d2)/3; 0 for R.sample_free faces.
 inline double face_mass(const ReferenceMesh& R, Index f) {
   const Triangle& t = R.faces[f];
+  if (!R.sample_free.empty() && R.sample_free[f]) return 0.0;
   return R.face_areas[f] * ((R.density[t[0]] + R.density[t[1]] + R.density[t[2]]) / 3.0);
 }
 
