@@ -4,12 +4,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <functional>
 #include <limits>
 #include <numbers>
-#include <queue>
 #include <utility>
 #include <vector>
+
+#include "preprocess/sizing_field.h"
 
 namespace isoremesh {
 
@@ -54,16 +54,9 @@ FeatureGradingStats grade_density_at_features(ReferenceMesh& r, const FeatureGra
   const double max_turn = options.max_turn_deg * std::numbers::pi / 180.0;
   const double min_ratio = 1.0 / std::max(1.0, options.max_refinement);
   const std::vector<double> base = r.density;
-  auto mass_of = [&](const std::vector<double>& d) {
-    double m = 0.0;
-    for (Index f = 0; f < r.num_faces(); ++f) {
-      const Triangle& t = r.faces[f];
-      m += r.face_areas[f] * (d[t[0]] + d[t[1]] + d[t[2]]) / 3.0;
-    }
-    return m;
-  };
+  auto mass_of = [&](const std::vector<double>& d) { return sizing::density_mass(r, d); };
   const double n = static_cast<double>(options.target_vertices);
-  auto spacing = [&](double mass, double d) { return std::sqrt(2.0 * mass / (std::numbers::sqrt3 * n * d)); };
+  auto spacing = [&](double mass, double d) { return sizing::spacing(mass, n, d); };
 
   // Per backbone vertex: the relative spacing (allowed / budget spacing) in (0, 1] that keeps the
   // symmetric chord across it within the tolerance, found by bisection. Windows stop at the ends
@@ -153,75 +146,33 @@ FeatureGradingStats grade_density_at_features(ReferenceMesh& r, const FeatureGra
     }
   };
 
-  // Undirected edges of R per vertex (CSR; interior edges appear twice, which is harmless).
-  std::vector<Index> offset(nv + 1, 0);
-  for (const Triangle& t : r.faces)
-    for (Index v : t) offset[v + 1] += 2;
-  for (Index v = 0; v < nv; ++v) offset[v + 1] += offset[v];
-  std::vector<Index> neighbour(offset[nv]);
-  {
-    std::vector<Index> fill(offset.begin(), offset.end() - 1);
-    for (const Triangle& t : r.faces)
-      for (std::size_t i = 0; i < 3; ++i) {
-        neighbour[fill[t[i]]++] = t[(i + 1) % 3];
-        neighbour[fill[t[i]]++] = t[(i + 2) % 3];
-      }
-  }
+  const sizing::VertexNeighbours neighbours = sizing::vertex_neighbours(r);
 
-  // The sizing field min over `sources` of (allowed spacing + gradation · distance), where it is
-  // below the spacing of a density of mass `mass`, into `size` (a multi-source Dijkstra).
-  auto sizing = [&](double mass, const std::vector<Source>& sources, bool kinks, double gradation,
-                    std::vector<double>& size) {
+  // The sizing field min over the line sources (kinks: the kink sources) of (allowed spacing +
+  // gradation · distance), where it is below the spacing of a density of mass `mass`.
+  auto field = [&](double mass, const std::vector<Source>& sources, bool kinks, double gradation) {
+    std::vector<double> size(nv, std::numeric_limits<double>::infinity());
     double h_max = 0.0;
     for (Index v = 0; v < nv; ++v) h_max = std::max(h_max, spacing(mass, base[v]));
-    using Entry = std::pair<double, Index>;
-    std::priority_queue<Entry, std::vector<Entry>, std::greater<>> queue;
-    for (const Source& src : sources) {
-      if (src.kink != kinks) continue;
-      const double s0 = src.ratio * spacing(mass, base[src.vertex]);
-      if (s0 < size[src.vertex]) {
-        size[src.vertex] = s0;
-        queue.push({s0, src.vertex});
-      }
-    }
-    while (!queue.empty()) {
-      const auto [key, u] = queue.top();
-      queue.pop();
-      if (key > size[u] || key >= h_max) continue;
-      for (Index k = offset[u]; k < offset[u + 1]; ++k) {
-        const Index w = neighbour[k];
-        const double candidate = key + gradation * distance(r.positions[u], r.positions[w]);
-        if (candidate < size[w]) {
-          size[w] = candidate;
-          queue.push({candidate, w});
-        }
-      }
-    }
+    for (const Source& src : sources)
+      if (src.kink == kinks)
+        size[src.vertex] = std::min(size[src.vertex], src.ratio * spacing(mass, base[src.vertex]));
+    sizing::propagate(r, neighbours, gradation, h_max, size);
+    return size;
   };
   auto grade = [&](double mass, const std::vector<Source>& sources) {
     // Line sources grade out at `gradation`, kink sources at `kink_gradation` (their refinement
     // is deeper, and a gentle slope from it would spend much of the budget); the caller iterates
     // on the mass.
-    std::vector<double> size(nv, std::numeric_limits<double>::infinity());
-    sizing(mass, sources, false, options.gradation, size);
+    std::vector<double> size = field(mass, sources, false, options.gradation);
     if (grade_kinks) {
-      std::vector<double> kink_size(nv, std::numeric_limits<double>::infinity());
-      sizing(mass, sources, true, options.kink_gradation, kink_size);
+      const std::vector<double> kink_size = field(mass, sources, true, options.kink_gradation);
       for (Index v = 0; v < nv; ++v) size[v] = std::min(size[v], kink_size[v]);
     }
-    std::vector<double> graded = base;
-    stats.graded_vertices = 0;
-    stats.max_factor = 1.0;
-    const double cap = 1.0 / (kink_min_ratio * kink_min_ratio);
-    for (Index v = 0; v < nv; ++v) {
-      const double h = spacing(mass, base[v]);
-      if (!(size[v] < h)) continue;
-      const double factor = std::min(cap, (h / size[v]) * (h / size[v]));
-      graded[v] = base[v] * factor;
-      ++stats.graded_vertices;
-      stats.max_factor = std::max(stats.max_factor, factor);
-    }
-    return graded;
+    sizing::Raise raise = sizing::raise_density(base, size, mass, n, 1.0 / (kink_min_ratio * kink_min_ratio));
+    stats.graded_vertices = raise.raised;
+    stats.max_factor = raise.max_factor;
+    return std::move(raise.density);
   };
 
   // The budget stays N: raising the density near the lines makes the rest coarser, which the

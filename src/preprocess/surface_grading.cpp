@@ -5,11 +5,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <functional>
 #include <limits>
 #include <numbers>
-#include <queue>
 #include <utility>
+
+#include "preprocess/sizing_field.h"
 
 namespace isoremesh {
 
@@ -83,16 +83,9 @@ SurfaceGradingStats grade_density_at_surface(ReferenceMesh& r, const SurfaceGrad
   const double min_ratio = 1.0 / std::max(1.0, options.max_refinement);
   const double tol = options.tolerance;
   const std::vector<double> base = r.density;
-  auto mass_of = [&](const std::vector<double>& d) {
-    double m = 0.0;
-    for (Index f = 0; f < r.num_faces(); ++f) {
-      const Triangle& t = r.faces[f];
-      m += r.face_areas[f] * (d[t[0]] + d[t[1]] + d[t[2]]) / 3.0;
-    }
-    return m;
-  };
+  auto mass_of = [&](const std::vector<double>& d) { return sizing::density_mass(r, d); };
   const double n = static_cast<double>(options.target_vertices);
-  auto spacing = [&](double mass, double d) { return std::sqrt(2.0 * mass / (std::numbers::sqrt3 * n * d)); };
+  auto spacing = [&](double mass, double d) { return sizing::spacing(mass, n, d); };
   // The allowed spacing of each curved vertex (independent of the mass).
   std::vector<double> allowed(nv, std::numeric_limits<double>::infinity());
   for (Index v = 0; v < nv; ++v) {
@@ -101,20 +94,7 @@ SurfaceGradingStats grade_density_at_surface(ReferenceMesh& r, const SurfaceGrad
     allowed[v] = std::sqrt(8.0 * sag / model.curvature[v]);
   }
 
-  // Undirected edges of R per vertex (CSR; interior edges appear twice, which is harmless).
-  std::vector<Index> offset(nv + 1, 0);
-  for (const Triangle& t : r.faces)
-    for (Index v : t) offset[v + 1] += 2;
-  for (Index v = 0; v < nv; ++v) offset[v + 1] += offset[v];
-  std::vector<Index> neighbour(offset[nv]);
-  {
-    std::vector<Index> fill(offset.begin(), offset.end() - 1);
-    for (const Triangle& t : r.faces)
-      for (std::size_t i = 0; i < 3; ++i) {
-        neighbour[fill[t[i]]++] = t[(i + 1) % 3];
-        neighbour[fill[t[i]]++] = t[(i + 2) % 3];
-      }
-  }
+  const sizing::VertexNeighbours neighbours = sizing::vertex_neighbours(r);
 
   // Sources at the spacing of a density of mass `mass`.
   auto find_sources = [&](double mass, std::vector<std::uint8_t>& source) {
@@ -135,39 +115,13 @@ SurfaceGradingStats grade_density_at_surface(ReferenceMesh& r, const SurfaceGrad
     std::vector<double> size(nv, std::numeric_limits<double>::infinity());
     double h_max = 0.0;
     for (Index v = 0; v < nv; ++v) h_max = std::max(h_max, spacing(mass, base[v]));
-    using Entry = std::pair<double, Index>;
-    std::priority_queue<Entry, std::vector<Entry>, std::greater<>> queue;
-    for (Index v = 0; v < nv; ++v) {
-      if (!source[v]) continue;
-      size[v] = std::max(allowed[v], min_ratio * spacing(mass, base[v]));
-      queue.push({size[v], v});
-    }
-    while (!queue.empty()) {
-      const auto [key, u] = queue.top();
-      queue.pop();
-      if (key > size[u] || key >= h_max) continue;
-      for (Index k = offset[u]; k < offset[u + 1]; ++k) {
-        const Index w = neighbour[k];
-        const double candidate = key + options.gradation * distance(r.positions[u], r.positions[w]);
-        if (candidate < size[w]) {
-          size[w] = candidate;
-          queue.push({candidate, w});
-        }
-      }
-    }
-    std::vector<double> graded = base;
-    stats.graded_vertices = 0;
-    stats.max_factor = 1.0;
-    const double cap = 1.0 / (min_ratio * min_ratio);
-    for (Index v = 0; v < nv; ++v) {
-      const double h = spacing(mass, base[v]);
-      if (!(size[v] < h)) continue;
-      const double factor = std::min(cap, (h / size[v]) * (h / size[v]));
-      graded[v] = base[v] * factor;
-      ++stats.graded_vertices;
-      stats.max_factor = std::max(stats.max_factor, factor);
-    }
-    return graded;
+    for (Index v = 0; v < nv; ++v)
+      if (source[v]) size[v] = std::max(allowed[v], min_ratio * spacing(mass, base[v]));
+    sizing::propagate(r, neighbours, options.gradation, h_max, size);
+    sizing::Raise raise = sizing::raise_density(base, size, mass, n, 1.0 / (min_ratio * min_ratio));
+    stats.graded_vertices = raise.raised;
+    stats.max_factor = raise.max_factor;
+    return std::move(raise.density);
   };
 
   // The budget stays N: the raise makes the rest coarser, which the next round sees (more of the
