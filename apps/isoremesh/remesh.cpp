@@ -60,6 +60,21 @@ struct RemeshArgs {
   DensityArgs density;
 };
 
+// A tolerance option's value: a non-negative number, or 'off' (0).
+double parse_tolerance(const std::string& option, const std::string& value) {
+  if (value == "off") return 0.0;
+  double t = -1.0;
+  std::size_t used = 0;
+  try {
+    t = std::stod(value, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != value.size() || !(t >= 0.0) || !std::isfinite(t))
+    throw CLI::ValidationError(option, "expects a non-negative number or 'off': " + value);
+  return t;
+}
+
 double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
@@ -207,21 +222,7 @@ Command add_remesh_command(CLI::App& parent) {
   app->add_option_function<std::string>(
          "--feature-tolerance",
          [args](const std::string& value) {
-           if (value == "off") {
-             args->feature_tolerance = 0.0;
-             return;
-           }
-           double t = -1.0;
-           std::size_t used = 0;
-           try {
-             t = std::stod(value, &used);
-           } catch (const std::exception&) {
-             used = 0;
-           }
-           if (used != value.size() || !(t >= 0.0) || !std::isfinite(t))
-             throw CLI::ValidationError("--feature-tolerance",
-                                        "expects a non-negative number or 'off': " + value);
-           args->feature_tolerance = t;
+           args->feature_tolerance = parse_tolerance("--feature-tolerance", value);
          },
          "Sample feature lines more densely where they bend (tight arcs, small holes), so that they deviate "
          "from the input's by at most T, a fraction of the bounding-box diagonal, with the surface next to "
@@ -234,21 +235,7 @@ Command add_remesh_command(CLI::App& parent) {
   app->add_option_function<std::string>(
          "--surface-tolerance",
          [args](const std::string& value) {
-           if (value == "off") {
-             args->surface_tolerance = 0.0;
-             return;
-           }
-           double t = -1.0;
-           std::size_t used = 0;
-           try {
-             t = std::stod(value, &used);
-           } catch (const std::exception&) {
-             used = 0;
-           }
-           if (used != value.size() || !(t >= 0.0) || !std::isfinite(t))
-             throw CLI::ValidationError("--surface-tolerance",
-                                        "expects a non-negative number or 'off': " + value);
-           args->surface_tolerance = t;
+           args->surface_tolerance = parse_tolerance("--surface-tolerance", value);
          },
          "Raise the density where the surface bends so much (fillets, small rounds) that output edges of the "
          "budget spacing would sag from it by more than T, a fraction of the bounding-box diagonal (the "
