@@ -1,6 +1,7 @@
 #include "mesh/reference_mesh.h"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <numeric>
 #include <unordered_map>
@@ -9,6 +10,15 @@
 #include "mesh/edge_sort.h"
 
 namespace isoremesh {
+
+double backbone_turn(const std::vector<Vec3>& positions, const Backbone& bb, std::size_t k) {
+  const std::size_t m = bb.vertices.size();
+  if (!bb.closed && (k == 0 || k + 1 == m)) return 0.0;
+  const Vec3& v = positions[bb.vertices[k]];
+  const Vec3 in = v - positions[bb.vertices[(k + m - 1) % m]];
+  const Vec3 out = positions[bb.vertices[(k + 1) % m]] - v;
+  return std::atan2(norm(cross(in, out)), dot(in, out));
+}
 
 ReferenceMesh ReferenceMesh::build(const TriangleMesh& mesh) {
   ReferenceMesh r;

@@ -26,6 +26,10 @@ struct Backbone {
   bool closed = false;
 };
 
+//! The angle (radians) by which backbone `bb` of R turns at its vertex k: between the edges into
+//! and out of it; 0 at the ends of an open backbone.
+double backbone_turn(const std::vector<Vec3>& positions, const Backbone& bb, std::size_t k);
+
 struct FeatureSkeleton {
   std::vector<Backbone> backbones;
   std::vector<Index> corners;  //!< distinct corner vertices, ascending
@@ -49,8 +53,8 @@ struct ReferenceMesh {
   std::vector<std::uint8_t> feature;
   //! Backbones and corners, built from `feature` in pre-processing.
   FeatureSkeleton skeleton;
-  //! Per face, or empty: nonzero where the face takes no surface samples (the narrow strips
-  //! between feature lines, mark_narrow_strips; set after the density, before resampling).
+  //! Per face, or empty: nonzero where the face takes no surface samples (the tip faces of narrow
+  //! wedges between two feature lines, mark_kink_wedges; set after the density, before resampling).
   std::vector<std::uint8_t> sample_free;
   //! For each reference face, the input face it came from (pre-processing permutes faces), and
   //! for each reference vertex the input vertex.

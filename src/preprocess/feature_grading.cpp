@@ -39,11 +39,6 @@ double point_segment_distance(const Vec3& p, const Vec3& a, const Vec3& b) {
   return distance(p, a + t * ab);
 }
 
-double turn_angle(const Vec3& a, const Vec3& v, const Vec3& b) {
-  const Vec3 in = v - a, out = b - v;
-  return std::atan2(norm(cross(in, out)), dot(in, out));
-}
-
 }  // namespace
 
 FeatureGradingStats grade_density_at_features(ReferenceMesh& r, const FeatureGradingOptions& options) {
@@ -91,10 +86,7 @@ FeatureGradingStats grade_density_at_features(ReferenceMesh& r, const FeatureGra
       std::vector<double> barriers;
       std::vector<std::uint8_t> kink(m, 0);
       for (std::size_t k = 0; k < m; ++k) {
-        if (!bb.closed && (k == 0 || k + 1 == m)) continue;
-        const Vec3& a = r.positions[bb.vertices[(k + m - 1) % m]];
-        const Vec3& b = r.positions[bb.vertices[(k + 1) % m]];
-        if (turn_angle(a, r.positions[bb.vertices[k]], b) > max_turn) {
+        if (backbone_turn(r.positions, bb, k) > max_turn) {
           kink[k] = 1;
           barriers.push_back(line.length[k]);
         }
@@ -211,12 +203,8 @@ std::size_t mark_kink_wedges(ReferenceMesh& r, double max_turn_deg) {
   std::vector<std::uint8_t> kink(r.num_vertices(), 0);
   bool any = false;
   for (const Backbone& bb : skeleton.backbones) {
-    const std::size_t m = bb.vertices.size();
-    for (std::size_t k = 0; k < m; ++k) {
-      if (!bb.closed && (k == 0 || k + 1 == m)) continue;
-      const Vec3& a = r.positions[bb.vertices[(k + m - 1) % m]];
-      const Vec3& b = r.positions[bb.vertices[(k + 1) % m]];
-      if (turn_angle(a, r.positions[bb.vertices[k]], b) > max_turn) {
+    for (std::size_t k = 0; k < bb.vertices.size(); ++k) {
+      if (backbone_turn(r.positions, bb, k) > max_turn) {
         kink[bb.vertices[k]] = 1;
         any = true;
       }

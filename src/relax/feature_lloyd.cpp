@@ -67,15 +67,8 @@ FeatureRelaxer::FeatureRelaxer(const EvolvingMesh& e, const ReferenceMesh& r, Fe
     line.total = line.length.back();
     if (kink_barrier_deg > 0.0) {
       const double max_turn = kink_barrier_deg * std::numbers::pi / 180.0;
-      const std::size_t n = bb.vertices.size();
-      for (std::size_t k = 0; k < n; ++k) {
-        if (!bb.closed && (k == 0 || k + 1 == n)) continue;
-        const Vec3& a = r.positions[bb.vertices[(k + n - 1) % n]];
-        const Vec3& v = r.positions[bb.vertices[k]];
-        const Vec3& c = r.positions[bb.vertices[(k + 1) % n]];
-        const Vec3 in = v - a, out = c - v;
-        if (std::atan2(norm(cross(in, out)), dot(in, out)) > max_turn) line.kinks.push_back(line.length[k]);
-      }
+      for (std::size_t k = 0; k < bb.vertices.size(); ++k)
+        if (backbone_turn(r.positions, bb, k) > max_turn) line.kinks.push_back(line.length[k]);
     }
     // Open: vertices[k] at length[k], the last at the total. Closed: vertices[0] at 0 only.
     for (std::size_t k = 0; k < bb.vertices.size(); ++k)
