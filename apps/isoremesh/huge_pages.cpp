@@ -5,6 +5,12 @@
 // with 4 KiB pages, 0.06 s with 2 MiB pages). glibc's malloc asks for huge pages only when the
 // tunable glibc.malloc.hugetlb=1 is given at start-up, so the program restarts itself once with
 // it. Only timing changes: the output is the same byte for byte.
+//
+// glibc also serves blocks above a threshold (128 KiB, raised as such blocks are freed) with
+// mmap and returns them on free, and trims the heap's top beyond 128 KiB: the stages' arrays of a
+// few MiB then fault in fresh pages every time. Higher fixed thresholds keep the pages for reuse:
+// horse → 6000 took 7.4k minor page faults and 0.45–0.49 s, and takes 4.4k and 0.42–0.44 s
+// (peak RSS 49 → 54 MiB; nefertiti 1.25M → 416k: peak 954 → 946 MiB).
 #include "huge_pages.h"
 
 #include <cstdlib>
@@ -13,6 +19,7 @@
 #include <string>
 
 #if defined(__linux__) && defined(__GLIBC__)
+#include <malloc.h>
 #include <unistd.h>
 #endif
 
@@ -44,6 +51,15 @@ void use_huge_pages(char** argv) {
   }
 #else
   (void)argv;
+#endif
+}
+
+void tune_allocator() {
+#if defined(__linux__) && defined(__GLIBC__)
+  constexpr int kMmapThreshold = 32 << 20;  // glibc's upper limit on 64-bit systems
+  constexpr int kTrimThreshold = 64 << 20;
+  mallopt(M_MMAP_THRESHOLD, kMmapThreshold);
+  mallopt(M_TRIM_THRESHOLD, kTrimThreshold);
 #endif
 }
 

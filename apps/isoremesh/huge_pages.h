@@ -1,4 +1,4 @@
-// Transparent huge pages for the program's heap (see huge_pages.cpp).
+// Transparent huge pages and allocator settings for the program's heap (see huge_pages.cpp).
 #pragma once
 
 namespace isoremesh::cli {
@@ -8,5 +8,10 @@ namespace isoremesh::cli {
 //! glibc.malloc.hugetlb=1 added; returns only if it does not (already set, turned off with
 //! ISOREMESH_HUGE_PAGES=0, huge pages disabled, under Valgrind or a sanitizer, or exec failed).
 void use_huge_pages(char** argv);
+
+//! With glibc: keeps freed blocks below 32 MiB in the heap for reuse instead of returning them to
+//! the system (mmap threshold 32 MiB, trim threshold 64 MiB), so that each stage's arrays reuse
+//! the pages of the last one's instead of faulting in fresh ones. Only timing changes.
+void tune_allocator();
 
 }  // namespace isoremesh::cli

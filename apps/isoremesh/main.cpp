@@ -11,6 +11,7 @@
 int main(int argc, char** argv) {
   using namespace isoremesh;
   cli::use_huge_pages(argv);
+  cli::tune_allocator();
   CLI::App app{"isoremesh: isotropic surface remeshing by direct resampling (Fuhrmann et al. 2010)"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "isoremesh 0.1.0");
