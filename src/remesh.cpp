@@ -71,6 +71,9 @@ RemeshResult remesh(const TriangleMesh& input, const RemeshOptions& options) {
     throw InvalidOptions("the error pin ratio must be finite and non-negative");
   if (!(options.snap_far_ratio >= 0.0) || !std::isfinite(options.snap_far_ratio))
     throw InvalidOptions("the error snap ratio must be finite and non-negative");
+  if (options.odt_iterations < 0) throw InvalidOptions("the number of ODT iterations must be non-negative");
+  if (!(options.odt_guard_deg >= 0.0 && options.odt_guard_deg < 60.0))
+    throw InvalidOptions("the ODT guard angle must lie in [0, 60) degrees");
   if (!(options.snap_min_angle_deg >= 0.0 && options.snap_min_angle_deg < 60.0))
     throw InvalidOptions("the error snap angle must lie in [0, 60) degrees");
   if (!(options.gap_far_ratio >= 0.0) || !std::isfinite(options.gap_far_ratio))
@@ -209,6 +212,8 @@ RemeshResult remesh(const TriangleMesh& input, const RemeshOptions& options) {
       relax_options.feature_relaxation = relaxation::FeatureRelaxation::surface;
       break;
   }
+  relax_options.odt_iterations = std::min(options.odt_iterations, options.iterations);
+  relax_options.odt_guard_deg = options.odt_guard_deg;
   relax_options.pin_far_ratio = options.pin_far_ratio;
   relax_options.snap_far_ratio = options.snap_far_ratio;
   relax_options.snap_min_angle_deg = options.snap_min_angle_deg;

@@ -30,6 +30,7 @@ struct RemeshArgs {
   std::string output;
   std::size_t vertices = 0;
   int iterations = 100;
+  int odt_iterations = RemeshOptions{}.odt_iterations;
   std::uint64_t seed = 1;
   int threads = 0;
   std::string report;
@@ -97,6 +98,7 @@ int run_remesh(const RemeshArgs& args) {
   RemeshOptions options;
   options.target_vertices = args.vertices;
   options.iterations = args.iterations;
+  options.odt_iterations = args.odt_iterations;
   options.seed = args.seed;
   options.threads = args.threads;
   options.input_name = args.input;
@@ -189,7 +191,16 @@ Command add_remesh_command(CLI::App& parent) {
   app->add_option("-n,--vertices", args->vertices, "Exact number of vertices of the result")
       ->required()
       ->check(CLI::PositiveNumber);
-  app->add_option("--iterations", args->iterations, "Lloyd relaxation iterations (paper: 100)")
+  app->add_option("--iterations", args->iterations,
+                  "Relaxation iterations (paper: 100 Lloyd iterations); the last --odt-iterations of them "
+                  "are ODT steps")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  app->add_option(
+         "--odt-iterations", args->odt_iterations,
+         "Of the relaxation iterations, the last this many move each vertex to the optimal Delaunay "
+         "triangulation position of its fan (circumcentres weighted by area and density) instead of its "
+         "Lloyd centroid, which widens the angles; 0 = Lloyd throughout, as in the paper")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   app->add_option("--seed", args->seed, "Seed of the random sampler: the same seed gives the same output")

@@ -67,10 +67,18 @@ inline constexpr double kDefaultSurfaceGradation = 0.15;
 
 struct RemeshOptions {
   std::size_t target_vertices = 0;  //!< N, the exact vertex count of the result (required)
-  int iterations = 100;             //!< Lloyd iterations (paper: 100)
-  std::uint64_t seed = 1;           //!< seed of the sampler; same seed, same output
-  int threads = 0;                  //!< worker threads for relaxation; 0 = all cores
-  double density_exponent = 2.0;    //!< CVT weight rho = d^exponent (ALGORITHM.md §9; [A] used 3)
+  int iterations = 100;             //!< relaxation iterations (paper: 100 Lloyd iterations)
+  //! The last this many of the iterations take the optimal Delaunay triangulation (ODT) step
+  //! instead of the Lloyd step: each vertex moves to the area- and density-weighted mean of its
+  //! fan triangles' circumcentres, which widens the angles after the CVT has spaced the vertices
+  //! (README, "ODT steps"). 0: Lloyd throughout, as in the paper.
+  int odt_iterations = 2;
+  //! An ODT move may not leave the smallest angle of the vertex's fan below both this (degrees)
+  //! and its value before the move; 0 turns the guard off. In [0, 60).
+  double odt_guard_deg = 35.0;
+  std::uint64_t seed = 1;         //!< seed of the sampler; same seed, same output
+  int threads = 0;                //!< worker threads for relaxation; 0 = all cores
+  double density_exponent = 2.0;  //!< CVT weight rho = d^exponent (ALGORITHM.md §9; [A] used 3)
   //! The density field: uniform (default), from curvature, or user values per input vertex.
   DensityOptions density;
   //! Sharp features: edges whose face normals differ by at least this angle (degrees) are kept

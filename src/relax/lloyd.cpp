@@ -149,6 +149,7 @@ struct Kernel {
   // (tether_r2[v] < 0: not tethered). Null when error pins are off.
   const Vec3* tether = nullptr;
   const double* tether_r2 = nullptr;
+  double odt_guard_sin2 = 0.0;  // sin² of RelaxOptions::odt_guard_deg; 0 = off
 
   [[nodiscard]] bool leaves_tether(Index v, const Vec3& y) const {
     return tether != nullptr && tether_r2[v] >= 0.0 && squared_norm(y - tether[v]) > tether_r2[v];
@@ -267,8 +268,13 @@ struct Kernel {
   Outcome propose(Index v, const SurfacePoint* refs, const Vec3* positions, Workspace& w,
                   Proposal& out) const {
     const bool any_clip = gather(v, refs, positions, w);
-    const Vec3 x = positions[v];
-    if (!relaxation::flatten_ring(x, w.positions(), w.flat)) return Outcome::skipped;
+    if (!relaxation::flatten_ring(positions[v], w.positions(), w.flat)) return Outcome::skipped;
+    return propose_flattened(v, refs, positions, w, any_clip, out);
+  }
+
+  // The Lloyd step of v, whose ring is gathered and flattened in w.
+  Outcome propose_flattened(Index v, const SurfacePoint* refs, const Vec3* positions, Workspace& w,
+                            bool any_clip, Proposal& out) const {
     const auto cell = relaxation::weighted_cell_centroid(
         w.flat, rho ? (*rho)[v] : 1.0, rho ? w.rho() : std::span<const double>(),
         any_clip ? w.clipped() : std::span<const std::uint8_t>(), w.cell);
@@ -282,10 +288,36 @@ struct Kernel {
       if (ring_centroid.status != CellStatus::ok) return Outcome::skipped;
       centroid = ring_centroid.centroid;
     }
+    return move_towards(v, refs, positions, w, omega * centroid, out);
+  }
+
+  // The ODT step (RelaxOptions::odt_iterations): v moves to the ODT position of its fan, unless
+  // that leaves the fan's smallest angle below both odt_guard_sin2 and its present value. Where
+  // the fan has no ODT position, the Lloyd step instead.
+  Outcome propose_odt(Index v, const SurfacePoint* refs, const Vec3* positions, Workspace& w,
+                      Proposal& out) const {
+    const bool any_clip = gather(v, refs, positions, w);
+    const Vec3 x = positions[v];
+    if (!relaxation::flatten_ring(x, w.positions(), w.flat)) return Outcome::skipped;
+    const auto odt =
+        relaxation::odt_centre(w.flat, rho ? (*rho)[v] : 1.0, rho ? w.rho() : std::span<const double>());
+    if (odt.status != CellStatus::ok) return propose_flattened(v, refs, positions, w, any_clip, out);
+    const Outcome o = move_towards(v, refs, positions, w, odt.centroid, out);
+    if (o == Outcome::moved && odt_guard_sin2 > 0.0) {
+      const double after = fan_min_sin2(out.position, w);
+      if (after < odt_guard_sin2 && after < fan_min_sin2(x, w)) return Outcome::folded;
+    }
+    return o;
+  }
+
+  // Moves v towards `target` in its flattened ring (gathered in w): relocation on R, tether, fold
+  // and sliver guards.
+  Outcome move_towards(Index v, const SurfacePoint* refs, const Vec3* positions, Workspace& w,
+                       relaxation::Vec2 target, Proposal& out) const {
+    const Vec3 x = positions[v];
     double mean_radius = 0.0;
     for (double rr : w.flat.radius) mean_radius += rr;
     mean_radius /= static_cast<double>(w.flat.radius.size());
-    const relaxation::Vec2 target = omega * centroid;
     if (relaxation::norm(target) < kStationary * mean_radius) return Outcome::stationary;
     const auto loc = relaxation::locate_in_fan(w.flat, target);
     const int n = w.flat.size();
@@ -360,6 +392,11 @@ void validate(const EvolvingMesh& e, const ReferenceMesh& r, const RelaxOptions&
   if (!(o.over_relaxation > 0.0 && o.over_relaxation < 2.0))
     throw InvalidOptions(
         fmt::format("relax: over-relaxation must lie in (0, 2) (got {})", o.over_relaxation));
+  if (o.odt_iterations < 0)
+    throw InvalidOptions(fmt::format("relax: ODT iterations must be >= 0 (got {})", o.odt_iterations));
+  if (!(o.odt_guard_deg >= 0.0 && o.odt_guard_deg < 60.0))
+    throw InvalidOptions(
+        fmt::format("relax: the ODT guard angle must lie in [0, 60) (got {})", o.odt_guard_deg));
   if (!(o.snap_far_ratio >= 0.0 && std::isfinite(o.snap_far_ratio)))
     throw InvalidOptions(fmt::format("relax: snap ratio must be finite and >= 0 (got {})", o.snap_far_ratio));
   if (!(o.snap_min_angle_deg >= 0.0 && o.snap_min_angle_deg < 60.0))
@@ -639,7 +676,8 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
                           : 0.0,
                       vertex_face_normals.data(),
                       tether.empty() ? nullptr : tether.data(),
-                      tether.empty() ? nullptr : tether_r2.data()};
+                      tether.empty() ? nullptr : tether_r2.data(),
+                      std::pow(std::sin(options.odt_guard_deg * std::numbers::pi / 180.0), 2)};
   const bool colored = options.ordering == RelaxOrdering::colored;
 
   relaxation::FlipScratch flip_scratch;
@@ -815,6 +853,8 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
       }
       stats.seconds_pins += seconds_since(pins_start);
     }
+    // The last odt_iterations iterations take the ODT step instead of the Lloyd step.
+    const bool odt_step = it >= options.iterations - options.odt_iterations;
     const auto t0 = Clock::now();
     if (colored) {
       // Chunks of each colour class, numbered across classes in class order.
@@ -840,7 +880,8 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
             if (i + 2 < end) prefetch_face(mesh.refs[members[i + 2]].face);
             if (i + 1 < end) prefetch_corners(mesh.refs[members[i + 1]].face);
             Proposal p;
-            const Outcome o = kernel.propose(v, mesh.refs.data(), mesh.positions.data(), w, p);
+            const Outcome o = odt_step ? kernel.propose_odt(v, mesh.refs.data(), mesh.positions.data(), w, p)
+                                       : kernel.propose(v, mesh.refs.data(), mesh.positions.data(), w, p);
             cs.count(o, p);
             if (o != Outcome::moved) continue;
             mesh.refs[v] = p.ref;
@@ -860,8 +901,9 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
         for (std::size_t i = c * kChunk; i < end; ++i) {
           const auto v = static_cast<Index>(i);
           Proposal p;
-          const Outcome o =
-              free[v] ? kernel.propose(v, mesh.refs.data(), mesh.positions.data(), w, p) : Outcome::fixed;
+          const Outcome o = !free[v]   ? Outcome::fixed
+                            : odt_step ? kernel.propose_odt(v, mesh.refs.data(), mesh.positions.data(), w, p)
+                                       : kernel.propose(v, mesh.refs.data(), mesh.positions.data(), w, p);
           outcome[v] = o;
           step[v] = p.step;
           barrier[v] = p.barrier ? 1 : 0;

@@ -44,6 +44,19 @@ struct RelaxOptions {
   //! bumpy torus→5k 53.74 / 54.40, fandisk→4k with features 52.74 / 53.25. (Jacobi, ω = 1:
   //! 53.28, 53.21, 53.32, 53.41, 52.53.) ω = 1.9 is similar, 1.3–1.7 in between.
   double over_relaxation = 1.8;
+  //! The last this many of the `iterations` move each vertex to the optimal Delaunay
+  //! triangulation (ODT) position of its flattened fan instead of its Lloyd centroid: the
+  //! circumcentres of the fan triangles averaged with weights area × density (Chen & Xu 2004,
+  //! Alliez et al. 2005; relaxation::odt_centre), at step 1. The CVT spaces the vertices; the ODT
+  //! steps then widen the triangles' angles, which the CVT energy does not reward directly.
+  //! Measured (remesh, seed 1, 100 iterations in all; Avg∠ without / with 5 ODT steps):
+  //! horse→6k 53.96 / 54.20, igea→10k 54.27 / 54.51, mannequin→5k 53.95 / 54.18, fandisk→4k
+  //! with features 53.30 / 53.53 (README, "ODT steps").
+  int odt_iterations = 0;
+  //! An ODT move is refused if it leaves the fan's smallest angle below both this (degrees) and
+  //! its value before the move (ODT moves near thin parts otherwise cost Min∠: horse seed 2,
+  //! 30.1° → 19.5° without the guard). 0 turns the guard off.
+  double odt_guard_deg = 35.0;
   //! A vertex without a valid Voronoi cell (self-intersecting or degenerate, where the ring is
   //! far from Delaunay) moves towards the centroid of its flattened 1-ring polygon instead of
   //! staying where it is.

@@ -4,6 +4,7 @@
 #include "relax/voronoi_cell.h"
 
 #include <algorithm>
+#include <cmath>
 
 namespace isoremesh::relaxation {
 
@@ -269,6 +270,38 @@ CellCentroid fan_weighted_centroid(std::span<const Vec2> polygon, std::span<cons
     add_weighted_triangle(polygon[i], polygon[j], rho_polygon[i], rho_polygon[j], rho_centre, mass, mx, my);
   }
   return weighted_result(mass, mx, my);
+}
+
+CellCentroid odt_centre(const FlatRing& ring, double rho_centre, std::span<const double> rho_ring) {
+  CellCentroid result;
+  const std::size_t n = ring.q.size();
+  if (n < 3) return result;
+  const bool weighted = !rho_ring.empty();
+  // Per triangle, m_i c_i = w_i · area_i · c_i, and area_i · c_i = (|a|² b⊥ − |b|² a⊥) / 4 with
+  // a⊥ = (a.y, −a.x): the division by the (possibly tiny) cross product cancels.
+  double sx = 0.0, sy = 0.0, mass = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t j = i + 1 < n ? i + 1 : 0;
+    const Vec2 a = ring.q[i];
+    const Vec2 b = ring.q[j];
+    const double twice_area = cross(a, b);
+    if (!(twice_area > 0.0)) return result;
+    const double w = weighted ? rho_centre + rho_ring[i] + rho_ring[j] : 1.0;
+    const double aa = dot(a, a);
+    const double bb = dot(b, b);
+    sx += w * (aa * b.y - bb * a.y);
+    sy += w * (bb * a.x - aa * b.x);
+    mass += w * twice_area;
+  }
+  if (!(mass > 0.0) || !std::isfinite(mass)) {
+    result.status = CellStatus::no_mass;
+    return result;
+  }
+  // Σ w area c = (sx, sy) / 4 and Σ w area = mass / 2.
+  result.status = CellStatus::ok;
+  result.centroid = {0.5 * sx / mass, 0.5 * sy / mass};
+  result.mass = 0.5 * mass;
+  return result;
 }
 
 CellCentroid fan_centroid(std::span<const Vec2> polygon) {

@@ -67,6 +67,15 @@ CellCentroid fan_centroid(std::span<const Vec2> polygon);
 CellCentroid weighted_cell_centroid(const FlatRing& ring, double rho_centre, std::span<const double> rho_ring,
                                     std::span<const std::uint8_t> clip, CellWorkspace& work);
 
+//! The optimal Delaunay triangulation (ODT) position of the origin in its flattened fan
+//! [Chen & Xu 2004; Alliez et al. 2005]: Σ_i m_i c_i / Σ_i m_i over the fan triangles
+//! (0, q_i, q_{i+1}) with circumcentres c_i and masses m_i = area_i · (rho_centre + rho_ring[i] +
+//! rho_ring[i+1]) (an empty rho_ring: the areas alone). This is where the piecewise linear
+//! interpolant of |x|² over the fan deviates least from it, which favours wide angles rather than
+//! equal cell masses. Needs no Voronoi cell, so clipping does not arise. Status degenerate if a
+//! fan triangle is not positively oriented, no_mass if the mass is not positive.
+CellCentroid odt_centre(const FlatRing& ring, double rho_centre, std::span<const double> rho_ring);
+
 struct FanLocation {
   int sector = 0;                       //!< j: the target lies in the fan triangle (v, w_j, w_{j+1})
   std::array<double, 3> beta{1, 0, 0};  //!< barycentric w.r.t. (0, q_j, q_{j+1}), all >= 0

@@ -277,6 +277,40 @@ TEST_P(RelaxOrderings, OverRelaxationConvergesFaster) {
   EXPECT_GT(over.valence6, plain.valence6) << plain.valence6 << " -> " << over.valence6;
 }
 
+// The ODT steps at the end (RelaxOptions::odt_iterations) widen the angles beyond what the same
+// number of Lloyd iterations gives, keep every vertex on R without folds, and give the same
+// result for any thread count.
+TEST_P(RelaxOrderings, OdtStepsWidenTheAngles) {
+  Rng rng(29);
+  const TriangleMesh torus = shapes::uv_torus(1.0, 0.4, 60, 24);
+  const ReferenceMesh r = ReferenceMesh::build(torus);
+  EvolvingMesh start = test::evolving_copy(torus, r);
+  jitter(start, r, rng, 0.06);
+  auto run = [&](int odt, int threads) {
+    EvolvingMesh e = start;
+    RelaxOptions options;
+    options.iterations = 40;
+    options.odt_iterations = odt;
+    options.threads = threads;
+    options.ordering = GetParam();
+    relax(e, r, options);
+    expect_on_reference(e, r);
+    EXPECT_EQ(inverted_faces(e, r), 0);
+    EXPECT_TRUE(e.mesh.check().empty());
+    return e;
+  };
+  const EvolvingMesh lloyd = run(0, 1);
+  const EvolvingMesh odt = run(3, 1);
+  const Quality a = quality(lloyd), b = quality(odt);
+  EXPECT_GT(b.mean_min_angle, a.mean_min_angle + 0.1) << a.mean_min_angle << " -> " << b.mean_min_angle;
+  const EvolvingMesh odt2 = run(3, 2);
+  int different = 0;
+  for (std::size_t v = 0; v < odt.refs.size(); ++v)
+    different += same_point(odt.refs[v], odt2.refs[v]) ? 0 : 1;
+  EXPECT_EQ(different, 0);
+  EXPECT_EQ(odt.mesh.triangles(), odt2.mesh.triangles());
+}
+
 // The sliver guard: in the plane (where Delaunay flips never lower the smallest angle) and with
 // Gauss–Seidel moves (each checked against its neighbours' actual positions), no triangle ends
 // thinner than min(guard, the thinnest triangle at the start).

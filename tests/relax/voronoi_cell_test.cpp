@@ -241,6 +241,65 @@ TEST(VoronoiCell, SelfIntersectionAndDegeneracyAreReported) {
   EXPECT_EQ(weighted_cell_centroid(hex, 0.0, zero, {}, work).status, CellStatus::no_mass);
 }
 
+// The ODT position of a vertex whose ring lies on a circle is the circle's centre, wherever the
+// vertex is inside (moving it there changes the fan but not the ring's circumcircle): every
+// fan triangle has its circumcentre there. Constant densities do not change it.
+TEST(OdtCentre, RingOnACircleGivesTheCircleCentre) {
+  Rng rng(5);
+  int tested = 0;
+  for (int k = 0; k < 40; ++k) {
+    const int n = 5 + static_cast<int>(rng.below(4));
+    const auto angles = random_angles(rng, n);
+    const double radius = 0.5 + rng.uniform();
+    const Vec2 centre{0.3 * radius * (rng.uniform() - 0.5), 0.3 * radius * (rng.uniform() - 0.5)};
+    std::vector<Vec2> pts;
+    for (double a : angles) pts.push_back({centre.x + radius * std::cos(a), centre.y + radius * std::sin(a)});
+    std::vector<Vec3> ring;
+    for (Vec2 p : pts) ring.push_back({p.x, p.y, 0.0});
+    FlatRing flat;
+    ASSERT_TRUE(flatten_ring({0, 0, 0}, ring, flat));
+    const auto odt = odt_centre(flat, 1.0, {});
+    if (odt.status != CellStatus::ok) continue;  // the origin outside a sector (a gap of π or more)
+    // The flattening is a rotation here: check frame-free quantities.
+    EXPECT_NEAR(norm(odt.centroid), norm(centre), 1e-12);
+    for (Vec2 q : flat.q) EXPECT_NEAR(norm(q - odt.centroid), radius, 1e-12);
+    const std::vector<double> rho(static_cast<std::size_t>(n), 0.7);
+    const auto weighted = odt_centre(flat, 0.7, rho);
+    ASSERT_EQ(weighted.status, CellStatus::ok);
+    EXPECT_NEAR(weighted.centroid.x, odt.centroid.x, 1e-12);
+    EXPECT_NEAR(weighted.centroid.y, odt.centroid.y, 1e-12);
+    ++tested;
+  }
+  EXPECT_GT(tested, 20);
+}
+
+TEST(OdtCentre, ShiftsTowardsHigherDensity) {
+  const FlatRing flat = hexagon(1.0);
+  const auto uniform = odt_centre(flat, 1.0, {});
+  ASSERT_EQ(uniform.status, CellStatus::ok);
+  EXPECT_NEAR(uniform.centroid.x, 0.0, 1e-15);
+  EXPECT_NEAR(uniform.centroid.y, 0.0, 1e-15);
+  // Area of the regular hexagon of circumradius 1.
+  EXPECT_NEAR(uniform.mass, 1.5 * std::sqrt(3.0), 1e-12);
+  std::vector<double> rho;
+  for (Vec2 q : flat.q) rho.push_back(1.0 + 0.5 * q.x);
+  const auto weighted = odt_centre(flat, 1.0, rho);
+  ASSERT_EQ(weighted.status, CellStatus::ok);
+  EXPECT_GT(weighted.centroid.x, 0.01);
+  EXPECT_NEAR(weighted.centroid.y, 0.0, 1e-14);
+}
+
+TEST(OdtCentre, ReportsFansWithoutAPosition) {
+  FlatRing flat = hexagon(1.0);
+  // q_1 moved clockwise of q_0: the fan triangle (0, q_0, q_1) is inverted.
+  flat.q[1] = {0.5, -0.1};
+  EXPECT_EQ(odt_centre(flat, 1.0, {}).status, CellStatus::degenerate);
+  // Zero densities: no mass.
+  const FlatRing hex = hexagon(1.0);
+  const std::vector<double> zero(6, 0.0);
+  EXPECT_EQ(odt_centre(hex, 0.0, zero).status, CellStatus::no_mass);
+}
+
 TEST(FanLocation, BarycentricAndShortening) {
   const FlatRing flat = hexagon(1.0);
   // Inside sector 0 (between 0° and 60°).
