@@ -50,14 +50,18 @@ RemeshResult remesh(const TriangleMesh& input, const RemeshOptions& options) {
     throw InvalidOptions("the feature tolerance must be non-negative");
   const bool auto_tolerance =
       options.feature_tolerance == kFeatureToleranceAuto && options.feature_angle_deg >= 0.0;
-  if (!(options.kink_refinement == 0.0 || options.kink_refinement >= 1.0))
+  if (!(options.kink_refinement == 0.0 || options.kink_refinement >= 1.0 ||
+        options.kink_refinement == kKinkRefinementAuto))
     throw InvalidOptions("the kink refinement must be 0 (off) or at least 1");
   const double feature_tolerance = options.feature_tolerance != kFeatureToleranceAuto
                                        ? options.feature_tolerance
                                    : options.feature_angle_deg >= 0.0 ? kDefaultFeatureTolerance
                                                                       : 0.0;
   // Kink refinement rides on the feature tolerance (the chord bound it refines to).
-  const bool kink_refinement = options.kink_refinement > 1.0 && feature_tolerance > 0.0;
+  const double kink_factor = options.kink_refinement != kKinkRefinementAuto ? options.kink_refinement
+                             : auto_tolerance                               ? kDefaultKinkRefinement
+                                                                            : 0.0;
+  const bool kink_refinement = kink_factor > 1.0 && feature_tolerance > 0.0;
   if (!(options.surface_tolerance >= 0.0) && options.surface_tolerance != kSurfaceToleranceAuto)
     throw InvalidOptions("the surface tolerance must be non-negative");
   const double surface_tolerance = options.surface_tolerance != kSurfaceToleranceAuto
@@ -142,7 +146,7 @@ RemeshResult remesh(const TriangleMesh& input, const RemeshOptions& options) {
       grading.max_rounds = 1;
     }
     if (kink_refinement) {
-      grading.kink_max_refinement = options.kink_refinement;
+      grading.kink_max_refinement = kink_factor;
       grading.kink_gradation = kKinkGradation;
     }
     FeatureGradingStats graded = grade_density_at_features(reference, grading);

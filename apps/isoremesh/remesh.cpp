@@ -54,7 +54,7 @@ struct RemeshArgs {
   double gap_far = RemeshOptions{}.gap_far_ratio;
   double gap_min_angle = RemeshOptions{}.gap_min_angle_deg;
   double min_feature_length = 0.0;
-  double kink_refinement = 0.0;
+  double kink_refinement = RemeshOptions{}.kink_refinement;
   double density_exponent = 2.0;
   bool slice = false;
   double slice_spacing = RemeshOptions{}.slice_spacing;
@@ -219,12 +219,19 @@ Command add_remesh_command(CLI::App& parent) {
          "--corner-angle", args->corner_angle,
          "Also make a corner where a feature line or boundary turns by more than DEG degrees; off by default")
       ->check(CLI::Range(0.0, 180.0));
-  app->add_option(
-         "--kink-refinement", args->kink_refinement,
-         "Experimental: refine the spacing by up to this factor at feature-line kinks too narrow for a "
-         "corner (a V tip), so that the line comes within the feature tolerance of the tip; 0: off")
-      ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+  app->add_option_function<std::string>(
+         "--kink-refinement",
+         [args](const std::string& value) {
+           const double f = parse_tolerance("--kink-refinement", value);
+           if (f != 0.0 && f < 1.0)
+             throw CLI::ValidationError("--kink-refinement",
+                                        "expects 'off', 0 or a factor of at least 1: " + value);
+           args->kink_refinement = f;
+         },
+         "Refine the spacing by up to this factor at feature-line kinks too narrow for a corner (a V tip), "
+         "so that the line comes within the feature tolerance of the tip. Default with --features and the "
+         "default feature tolerance: 16; otherwise off; 0 or 'off': off")
+      ->type_name("F|off");
   app->add_option("--min-feature-length", args->min_feature_length,
                   "Ignore crease lines shorter than this fraction of the bounding-box diagonal (scan noise); "
                   "boundaries are always kept")
@@ -239,7 +246,8 @@ Command add_remesh_command(CLI::App& parent) {
          "from the input's by at most T, a fraction of the bounding-box diagonal, with the surface next to "
          "them refined to match and graded out; turns of more than 60 degrees become corners unless "
          "--corner-angle is given. Default with --features: 0.0008 on the lines that uniform spacing would "
-         "cut by more than 0.002 (small holes), the others as in the paper, and turns become corners only "
+         "cut by more than 0.001 (small holes, fillet crossings), the others as in the paper, and turns "
+         "become corners only "
          "where the surface on both sides keeps at least 30 degrees; a value given applies to all lines; 0 "
          "or 'off': uniform spacing as in the paper")
       ->type_name("T|off");

@@ -48,13 +48,18 @@ inline constexpr double kFeatureToleranceAuto = -1.0;
 inline constexpr double kDefaultFeatureTolerance = 0.0008;
 //! ... applied only to the feature lines that the uniform spacing would cut by more than this
 //! fraction of the diagonal somewhere (small holes, tight arcs), all along those lines.
-inline constexpr double kAutoFeatureTrigger = 0.002;
+inline constexpr double kAutoFeatureTrigger = 0.001;
 //! ... with the density raise around them graded out this gently (the allowed spacing grows by
 //! 0.15 per unit of distance, FeatureGradingOptions::gradation; a given tolerance uses 0.3), so
 //! that the surface next to a refined line (a small hole's wall, a chamfer) follows it.
 inline constexpr double kAutoFeatureGradation = 0.15;
 //! The gradation of the density raise around a refined kink (RemeshOptions::kink_refinement).
 inline constexpr double kKinkGradation = 0.3;
+//! RemeshOptions::kink_refinement's default: kDefaultKinkRefinement with the automatic feature
+//! tolerance, off otherwise.
+inline constexpr double kKinkRefinementAuto = -1.0;
+//! The automatic kink refinement: the spacing at a kink may shrink to 1/16 of the budget's.
+inline constexpr double kDefaultKinkRefinement = 16.0;
 
 //! RemeshOptions::surface_tolerance's default: kDefaultSurfaceTolerance when crease detection is
 //! on (feature_angle_deg >= 0, CAD mode), off otherwise.
@@ -91,14 +96,15 @@ struct RemeshOptions {
   //! Crease lines shorter than this fraction of the bounding-box diagonal are ignored (scan
   //! noise makes many tiny ones); 0 keeps all.
   double min_feature_length = 0.0;
-  //! Kink refinement [R, experimental, 0: off]: with a feature tolerance, kinks of the feature
-  //! lines that stay line vertices (turning by more than kToleranceKinkAngleDeg inside a wedge too
-  //! narrow for a corner, fandisk's 19.4° V tip) get a spacing refined by up to this factor so
-  //! that the chord across the tip meets the tolerance (graded out at kKinkGradation); samples do
-  //! not move past such a kink, and the single face of the narrow wedge at it takes no surface
-  //! sample. Fandisk -> 4000 at 16: the tip's chord 5.7e-3 -> within 1e-3 of the diagonal, but
-  //! the average min angle falls below 53.3 (README; off by default).
-  double kink_refinement = 0.0;
+  //! Kink refinement [R]: with a feature tolerance, kinks of the feature lines that stay line
+  //! vertices (turning by more than kToleranceKinkAngleDeg inside a wedge too narrow for a corner,
+  //! fandisk's 19.4° V tip) get a spacing refined by up to this factor (>= 1) so that the chord
+  //! across the tip meets the tolerance (graded out at kKinkGradation); samples do not move past
+  //! such a kink, and the single face of the narrow wedge at it takes no surface sample. 0: off.
+  //! kKinkRefinementAuto (the default): kDefaultKinkRefinement with the automatic feature
+  //! tolerance, off otherwise. Fandisk -> 4000: the tip's chord 5.7e-3 -> within 1e-3 of the
+  //! diagonal, for 0.25° of the average min angle (README, "Kink refinement").
+  double kink_refinement = kKinkRefinementAuto;
   //! Feature lines are sampled more densely where they bend (tight arcs, small holes), so that
   //! the output's feature chain stays within this fraction of the bounding-box diagonal of the
   //! input's; the density of the surface next to them is raised to match, fading out with a
