@@ -374,117 +374,116 @@ bool HalfedgeMesh::replace_star(Index v, const std::vector<Triangle>& triangles)
     if (boundary && is_boundary_halfedge(h)) break;
   }
   const std::size_t n_faces = spokes.size();
-  const std::size_t n_link = boundary ? n_faces + 1 : n_faces;
-  if (n_link < 3 || triangles.size() != n_link - 2) return false;
+  const std::size_t n = boundary ? n_faces + 1 : n_faces;  // link vertices
+  if (n < 3 || triangles.size() != n - 2) return false;
 
-  // Rim half-edges w_i -> w_{i+1}, keyed by their directed vertex pair. A star has a few dozen
-  // edges at most: sorted and linear flat arrays (reused per thread) beat hash maps here.
-  struct Keyed {
-    std::uint64_t key;
-    Index h;
+  // The link w_0..w_{n-1} in link()'s order: w_k = to_vertex(spokes[k]) and, for a boundary
+  // vertex, w_{n-1} = a (start = v -> a). The rim half-edge w_k -> w_{k+1} is next(spokes[k]);
+  // for a boundary vertex the closing edge w_{n-1} -> w_0 (a -> c) becomes the new boundary.
+  // The check and the surgery work on local indices into the link, with n x n tables of the
+  // directed edges (a star has a few dozen vertices at most; the tables are reused per thread).
+  thread_local std::vector<Index> link_vertices;
+  thread_local std::vector<std::array<Index, 3>> local;  // the triangles in local indices
+  thread_local std::vector<std::uint8_t> used;           // (i, j) used by a triangle, n x n
+  thread_local std::vector<Index> diagonal;              // (i, j) -> created half-edge, n x n
+  link_vertices.clear();
+  for (Index s : spokes) link_vertices.push_back(to_vertex(s));
+  if (boundary) link_vertices.push_back(to_vertex(start));
+  auto is_rim = [&](std::size_t i, std::size_t j) {
+    return j == i + 1 || (!boundary && i + 1 == n && j == 0);
   };
-  thread_local std::vector<Keyed> rim;           // directed (x<<32|y) -> half-edge, sorted by key
-  thread_local std::vector<Keyed> diagonal;      // directed -> half-edge, in creation order
-  thread_local std::vector<std::uint64_t> used;  // the triangles' directed edges, sorted
-  auto directed = [](Index x, Index y) { return (static_cast<std::uint64_t>(x) << 32U) | y; };
-  rim.clear();
-  for (Index s : spokes) {
-    const Index r = next(s);
-    rim.push_back({directed(from_vertex(r), to_vertex(r)), r});
-  }
-  // Insertion sort: stable (as the first of equal keys won in a map) and allocation-free.
-  for (std::size_t i = 1; i < rim.size(); ++i)
-    for (std::size_t j = i; j > 0 && rim[j].key < rim[j - 1].key; --j) std::swap(rim[j], rim[j - 1]);
-  auto rim_halfedge = [&](std::uint64_t key) {
-    const auto it = std::lower_bound(rim.begin(), rim.end(), key,
-                                     [](const Keyed& a, std::uint64_t k) { return a.key < k; });
-    return it != rim.end() && it->key == key ? it->h : kInvalid;
+  auto is_closing = [&](std::size_t i, std::size_t j) { return boundary && i + 1 == n && j == 0; };
+  auto local_index = [&](Index x) {
+    std::size_t k = 0;
+    while (k < n && link_vertices[k] != x) ++k;
+    return k;
   };
-  auto is_used = [&](std::uint64_t key) { return std::binary_search(used.begin(), used.end(), key); };
   // Check that the triangles tile the hole: rim edges once, diagonals once per direction,
-  // diagonals new to the mesh, no new face duplicating an existing one.
-  Index closing_from = kInvalid, closing_to = kInvalid;
-  if (boundary) {
-    closing_from = to_vertex(start);         // a
-    closing_to = to_vertex(spokes.front());  // c
-  }
-  used.clear();
+  // diagonals new to the mesh, no new face duplicating an existing one. A triangle with a vertex
+  // off the link (or v itself) cannot be part of such a tiling: n - 2 triangles whose only
+  // unpaired edges form the rim cycle make a disk with every vertex on its boundary.
+  used.assign(n * n, 0);
+  local.clear();
   for (const Triangle& t : triangles) {
     if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) return false;
+    std::array<Index, 3> l{};
+    for (std::size_t i = 0; i < 3; ++i) {
+      const std::size_t k = local_index(t[i]);
+      if (k == n) return false;
+      l[i] = static_cast<Index>(k);
+    }
     int rim_edges = 0;
     for (std::size_t i = 0; i < 3; ++i) {
-      const Index x = t[i];
-      const Index y = t[(i + 1) % 3];
-      if (x == v || y == v) return false;
-      used.push_back(directed(x, y));
-      if (rim_halfedge(directed(x, y)) != kInvalid) {
-        ++rim_edges;
-      } else if (find_halfedge(x, y) != kInvalid) {
-        return false;  // the topology guard of the paper: never create an existing edge
-      }
+      const std::size_t x = l[i], y = l[(i + 1) % 3];
+      std::uint8_t& u = used[x * n + y];
+      if (u != 0) return false;  // a directed edge twice
+      u = 1;
+      rim_edges += is_rim(x, y) ? 1 : 0;
     }
     if (rim_edges == 3) {
       // All three edges exist: make sure they don't already bound a face outside the star.
-      const Index r = rim_halfedge(directed(t[0], t[1]));
+      const Index r = next(spokes[l[0]]);
       const Index outside = face(r ^ 1U);
       if (outside != kInvalid) {
         const auto fv = face_vertices(outside);
         if (std::is_permutation(fv.begin(), fv.end(), t.begin())) return false;
       }
     }
+    local.push_back(l);
   }
-  std::sort(used.begin(), used.end());
-  if (std::adjacent_find(used.begin(), used.end()) != used.end()) return false;  // a directed edge twice
-  for (const std::uint64_t key : used) {
-    const Index x = static_cast<Index>(key >> 32U);
-    const Index y = static_cast<Index>(key & 0xffffffffU);
-    const bool is_rim = rim_halfedge(key) != kInvalid;
-    const bool is_closing = boundary && x == closing_from && y == closing_to;
-    if (!is_rim && !is_closing && !is_used(directed(y, x))) return false;
+  // Each rim edge and the closing edge once (every directed edge is used at most once, so a count
+  // of the rim edges suffices), every other edge in both directions and new to the mesh.
+  std::size_t rim_used = 0;
+  for (const std::array<Index, 3>& l : local) {
+    for (std::size_t i = 0; i < 3; ++i) {
+      const std::size_t x = l[i], y = l[(i + 1) % 3];
+      if (is_rim(x, y)) {
+        ++rim_used;
+        continue;
+      }
+      const bool twin_used = used[y * n + x] != 0;
+      if (!twin_used && !is_closing(x, y)) return false;
+      // The topology guard of the paper: never create an existing edge (one look-up per edge).
+      if (twin_used && y < x && !is_rim(y, x)) continue;
+      if (find_halfedge(link_vertices[x], link_vertices[y]) != kInvalid) return false;
+    }
   }
-  for (const Keyed& r : rim)
-    if (!is_used(r.key)) return false;
-  if (boundary && !is_used(directed(closing_from, closing_to))) return false;
+  if (rim_used != n_faces || (boundary && used[(n - 1) * n] == 0)) return false;
 
   // --- surgery ---
-  thread_local std::vector<Index> link_vertices;
-  link_vertices.clear();
+  thread_local std::vector<Index> rim;            // rim half-edge w_k -> w_{k+1}
+  thread_local std::vector<Index> boundary_link;  // link vertices on the boundary
+  rim.clear();
+  for (Index s : spokes) rim.push_back(next(s));
+  boundary_link.clear();
+  for (Index w : link_vertices)
+    if (is_boundary_vertex(w)) boundary_link.push_back(w);
   Index boundary_in = kInvalid, boundary_out = kInvalid;
   if (boundary) {
     boundary_out = next(start);       // a -> y
     boundary_in = prev(prev(start));  // x -> c, before c -> v
   }
-  for (Index s : spokes) link_vertices.push_back(to_vertex(s));
-  if (boundary) link_vertices.push_back(to_vertex(start));
   for (Index s : spokes) delete_face(face(s));
-  {
-    thread_local std::vector<Index> spoke_edges;
-    spoke_edges.clear();
-    for_each_outgoing(v, [&](Index h) { spoke_edges.push_back(h); });
-    for (Index h : spoke_edges) delete_edge(h);
-  }
+  // The spoke edges in for_each_outgoing's order (from start), which the free list keeps.
+  if (boundary) delete_edge(start);
+  for (Index s : spokes) delete_edge(s);
   vertex_halfedge_[v] = kInvalid;
   vertex_deleted_[v] = 1;
   ++deleted_vertices_;
 
-  diagonal.clear();
-  auto find_diagonal = [&](std::uint64_t key) {
-    for (const Keyed& d : diagonal)
-      if (d.key == key) return d.h;
-    return kInvalid;
-  };
-  auto halfedge_for = [&](Index x, Index y) {
-    if (const Index r = rim_halfedge(directed(x, y)); r != kInvalid) return r;
-    if (const Index d = find_diagonal(directed(x, y)); d != kInvalid) return d;
-    const Index h = new_edge(x, y);
-    diagonal.push_back({directed(x, y), h});
-    diagonal.push_back({directed(y, x), h ^ 1U});
+  diagonal.assign(n * n, kInvalid);
+  auto halfedge_for = [&](std::size_t i, std::size_t j) {
+    if (is_rim(i, j)) return rim[i];
+    if (const Index d = diagonal[i * n + j]; d != kInvalid) return d;
+    const Index h = new_edge(link_vertices[i], link_vertices[j]);
+    diagonal[i * n + j] = h;
+    diagonal[j * n + i] = h ^ 1U;
     return h;
   };
-  for (const Triangle& t : triangles) {
+  for (const std::array<Index, 3>& l : local) {
     const Index f = new_face();
     Index hs[3];
-    for (std::size_t i = 0; i < 3; ++i) hs[i] = halfedge_for(t[i], t[(i + 1) % 3]);
+    for (std::size_t i = 0; i < 3; ++i) hs[i] = halfedge_for(l[i], l[(i + 1) % 3]);
     for (int i = 0; i < 3; ++i) {
       set_next(hs[i], hs[(i + 1) % 3]);
       halfedge_face_[hs[i]] = f;
@@ -493,12 +492,14 @@ bool HalfedgeMesh::replace_star(Index v, const std::vector<Triangle>& triangles)
     face_halfedge_[f] = hs[0];
   }
   if (boundary) {
-    const Index closing = find_diagonal(directed(closing_to, closing_from));  // c -> a, boundary
+    const Index closing = diagonal[n - 1];  // c -> a (w_0 -> w_{n-1}), boundary
     if (closing == kInvalid) throw std::logic_error("replace_star: the closing edge was not created");
     set_next(boundary_in, closing);
     set_next(closing, boundary_out);
   }
-  for (Index w : link_vertices) adjust_outgoing(w);
+  // Only a link vertex that was on the boundary before is on it now (the closing edge joins two
+  // such): the others have no boundary half-edge to point at.
+  for (Index w : boundary_link) adjust_outgoing(w);
   return true;
 }
 

@@ -192,6 +192,27 @@ TEST(HalfedgeMesh, ReplaceStarRefusesBadFillings) {
   EXPECT_EQ(m.check(), "");
 }
 
+TEST(HalfedgeMesh, ReplaceStarRefusesFillingsOffTheLinkAndExistingClosingEdges) {
+  HalfedgeMesh m(6, octahedron());
+  const auto ring = m.link(4);
+  ASSERT_EQ(ring.size(), 4u);
+  // through v itself, through the far pole 5 (not in the link), across a rim edge reversed
+  EXPECT_FALSE(m.replace_star(4, {{ring[0], ring[1], 4}, {ring[0], ring[2], ring[3]}}));
+  EXPECT_FALSE(m.replace_star(4, {{ring[0], ring[1], 5}, {ring[0], ring[2], ring[3]}}));
+  EXPECT_FALSE(m.replace_star(4, {{ring[1], ring[0], ring[2]}, {ring[0], ring[2], ring[3]}}));
+  EXPECT_EQ(m.check(), "");
+  EXPECT_EQ(m.num_vertices(), 6u);
+  // A triangle fanned around vertex 3: removing boundary vertex 1 would close its chain
+  // (2, 3, 0) with the edge 0 -> 2, which is already the boundary edge.
+  HalfedgeMesh fan(4, {{0, 1, 3}, {1, 2, 3}, {2, 0, 3}});
+  ASSERT_EQ(fan.check(), "");
+  const auto chain = fan.link(1);
+  ASSERT_EQ(chain, (std::vector<Index>{2, 3, 0}));
+  EXPECT_FALSE(fan.replace_star(1, {{chain[0], chain[1], chain[2]}}));
+  EXPECT_EQ(fan.check(), "");
+  EXPECT_EQ(fan.num_vertices(), 4u);
+}
+
 TEST(HalfedgeMesh, GarbageCollectAndPermute) {
   HalfedgeMesh m(16, grid(4));
   auto ring = m.link(5);
