@@ -4,34 +4,40 @@
 
 #include <algorithm>
 #include <cmath>
-#include <deque>
+#include <cstdint>
 #include <limits>
 
 namespace isoremesh {
 
 namespace {
 
+// The loop being split and its sub-loops are lists of local indices into the hole's loop (ids,
+// points); the search of a level runs on them directly, and whether a vertex pair is already
+// joined by an edge is looked up in the mesh once per pair of the hole.
 struct LoopSplitter {
   const HalfedgeMesh& mesh;
-  const std::vector<Vec3>& positions;
+  const std::vector<Index>& ids;    // the hole's loop: local index -> vertex
+  const std::vector<Vec3>& points;  // local index -> position
   Vec3 normal;
-  std::vector<Triangle>& triangles;         // the result (cleared by the caller)
-  std::deque<std::vector<Index>>& buffers;  // split_at's sub-loops, two per recursion depth
-  std::vector<Vec3>& points;                // the positions of the loop being split
+  std::vector<Triangle>& triangles;   // the result (cleared by the caller)
+  std::uint32_t* stack;               // free space for split_at's sub-loops (see remove_vertex)
+  std::vector<std::uint8_t>& joined;  // n x n: 0 unknown, 1 new pair, 2 existing edge
 
-  // Splits a loop (counter-clockwise polygon of vertex ids) recursively at the best valid split
-  // line; a loop without one is fanned from its best vertex instead, if that is valid.
-  bool split(const std::vector<Index>& loop, std::size_t depth = 0) {
-    const int n = static_cast<int>(loop.size());
+  // True if the loop vertices a and b (local indices) are not joined by an edge of the mesh.
+  bool is_new_pair(std::uint32_t a, std::uint32_t b) {
+    std::uint8_t& state = joined[std::min(a, b) * ids.size() + std::max(a, b)];
+    if (state == 0) state = mesh.find_halfedge(ids[a], ids[b]) == HalfedgeMesh::kInvalid ? 1 : 2;
+    return state == 1;
+  }
+
+  // Splits a loop (counter-clockwise polygon of n local indices) recursively at the best valid
+  // split line; a loop without one is fanned from its best vertex instead, if that is valid.
+  bool split(const std::uint32_t* loop, int n) {
     if (n < 3) return n == 2;
     if (n == 3) {
-      triangles.push_back({loop[0], loop[1], loop[2]});
+      triangles.push_back({ids[loop[0]], ids[loop[1]], ids[loop[2]]});
       return true;
     }
-    // The loop's positions, contiguous for the O(n³) search below (the recursion refills them
-    // only after this level's search is done).
-    points.resize(loop.size());
-    for (std::size_t k = 0; k < loop.size(); ++k) points[k] = positions[loop[k]];
     double best_quality = -1.0;
     int best_i = -1, best_j = -1;
     for (int i = 0; i < n; ++i) {
@@ -39,55 +45,56 @@ struct LoopSplitter {
         if (i == 0 && j == n - 1) continue;  // adjacent around the loop
         // Only a split that beats the best so far needs the (costlier) check that its edge is
         // new: the same split wins as if every candidate had been checked.
-        const double q = split_quality(loop, i, j, best_quality);
-        if (q > best_quality &&
-            mesh.find_halfedge(loop[static_cast<std::size_t>(i)], loop[static_cast<std::size_t>(j)]) ==
-                HalfedgeMesh::kInvalid) {
+        const double q = split_quality(loop, n, i, j, best_quality);
+        if (q > best_quality && is_new_pair(loop[i], loop[j])) {
           best_quality = q;
           best_i = i;
           best_j = j;
         }
       }
     }
-    if (best_i < 0) return fan(loop);
-    return split_at(loop, best_i, best_j, normal, normal, depth);
+    if (best_i < 0) return fan(loop, n);
+    return split_at(loop, n, best_i, best_j, normal, normal);
   }
 
   // Splits at (i, j) and triangulates each side with its own plane normal.
-  bool split_at(const std::vector<Index>& loop, int i, int j, const Vec3& first_normal,
-                const Vec3& second_normal, std::size_t depth = 0) {
-    // The two sub-loops of each recursion depth live in buffers reused from hole to hole.
-    if (buffers.size() < 2 * (depth + 1)) buffers.resize(2 * (depth + 1));
-    std::vector<Index>& first = buffers[2 * depth];
-    std::vector<Index>& second = buffers[2 * depth + 1];
-    first.assign(loop.begin() + i, loop.begin() + j + 1);
-    second.assign(loop.begin() + j, loop.end());
-    second.insert(second.end(), loop.begin(), loop.begin() + i + 1);
+  bool split_at(const std::uint32_t* loop, int n, int i, int j, const Vec3& first_normal,
+                const Vec3& second_normal) {
+    // The two sub-loops go on the stack: first = loop[i..j], second = loop[j..n-1], loop[0..i].
+    std::uint32_t* first = stack;
+    const int first_n = j - i + 1;
+    std::uint32_t* second = first + first_n;
+    const int second_n = n - j + i + 1;
+    std::copy(loop + i, loop + j + 1, first);
+    std::copy(loop + i + (first_n - 1), loop + n, second);
+    std::copy(loop, loop + i + 1, second + (n - j));
+    stack = second + second_n;
     const Vec3 saved = normal;
     normal = first_normal;
-    const bool ok_first = split(first, depth + 1);
+    const bool ok_first = split(first, first_n);
     normal = second_normal;
-    const bool ok_second = ok_first && split(second, depth + 1);
+    const bool ok_second = ok_first && split(second, second_n);
     normal = saved;
+    stack = first;
     return ok_second;
   }
 
   // The fan from one loop vertex w (a half-edge collapse onto w), where all its diagonals are new
   // to the mesh and no triangle turns against the normal; the best-shaped such fan.
-  bool fan(const std::vector<Index>& loop) {
-    const std::size_t n = loop.size();
+  bool fan(const std::uint32_t* loop, int n_loop) {
+    const std::size_t n = static_cast<std::size_t>(n_loop);
     double best = 0.0;
     std::size_t best_w = n;
     for (std::size_t w = 0; w < n; ++w) {
       bool new_edges = true;
       for (std::size_t k = 2; k + 1 < n && new_edges; ++k)
-        new_edges = mesh.find_halfedge(loop[w], loop[(w + k) % n]) == HalfedgeMesh::kInvalid;
+        new_edges = is_new_pair(loop[w], loop[(w + k) % n]);
       if (!new_edges) continue;
       double quality = 1.0;
       for (std::size_t k = 1; k + 1 < n && quality > 0.0; ++k) {
-        const Vec3& a = positions[loop[w]];
-        const Vec3& b = positions[loop[(w + k) % n]];
-        const Vec3& c = positions[loop[(w + k + 1) % n]];
+        const Vec3& a = points[loop[w]];
+        const Vec3& b = points[loop[(w + k) % n]];
+        const Vec3& c = points[loop[(w + k + 1) % n]];
         const Vec3 cr = cross(b - a, c - a);
         const double longest = std::max({squared_norm(b - a), squared_norm(c - b), squared_norm(a - c)});
         quality = dot(cr, normal) > 0.0 ? std::min(quality, norm(cr) / longest) : -1.0;
@@ -99,21 +106,19 @@ struct LoopSplitter {
     }
     if (best_w == n) return false;
     for (std::size_t k = 1; k + 1 < n; ++k)
-      triangles.push_back({loop[best_w], loop[(best_w + k) % n], loop[(best_w + k + 1) % n]});
+      triangles.push_back({ids[loop[best_w]], ids[loop[(best_w + k) % n]], ids[loop[(best_w + k + 1) % n]]});
     return true;
   }
 
   // [A]'s criterion: (min distance of the loop vertices to the split plane)^2 / |split|^2, or
   // -1 if the two chains are not strictly separated by the split plane, or if the criterion
   // cannot exceed `beat`. Whether the split edge already exists is the caller's check.
-  double split_quality(const std::vector<Index>& loop, int i, int j, double beat) const {
-    // (points[k] = positions[loop[k]], filled by split.)
-    const Vec3& xa = points[static_cast<std::size_t>(i)];
-    const Vec3 dir = points[static_cast<std::size_t>(j)] - xa;
+  double split_quality(const std::uint32_t* loop, int n, int i, int j, double beat) const {
+    const Vec3& xa = points[loop[i]];
+    const Vec3 dir = points[loop[j]] - xa;
     const double length2 = squared_norm(dir);
     const Vec3 m = normalized(cross(dir, normal));
     if (length2 <= 0.0 || squared_norm(m) == 0.0) return -1.0;
-    const int n = static_cast<int>(loop.size());
     // The running minimum only decreases: stop once its criterion is no better than `beat`.
     // (With a margin for the rounding of the division below, so that no split is cut off that
     // would have won.)
@@ -123,13 +128,13 @@ struct LoopSplitter {
     // For a counter-clockwise loop (seen along the normal) the chain i -> j lies on the side of
     // +m, the chain j -> i on the side of -m.
     for (int k = i + 1; k < j; ++k) {
-      const double s = dot(points[static_cast<std::size_t>(k)] - xa, m);
+      const double s = dot(points[loop[k]] - xa, m);
       if (!(s > 0.0)) return -1.0;
       min_distance = std::min(min_distance, s);
       if (min_distance * min_distance <= floor2) return -1.0;
     }
     for (int k = j + 1; k < i + n; ++k) {
-      const double s = dot(points[static_cast<std::size_t>(k % n)] - xa, m);
+      const double s = dot(points[loop[k < n ? k : k - n]] - xa, m);
       if (!(s < 0.0)) return -1.0;
       min_distance = std::min(min_distance, -s);
       if (min_distance * min_distance <= floor2) return -1.0;
@@ -208,27 +213,41 @@ bool remove_vertex(EvolvingMesh& e, Index v, const Vec3& normal) {
       return remove_vertex(e, v, normal);
     }
   }
+  // The splitter's scratch, per thread: positions and local indices of the loop, the sub-loops of
+  // every recursion depth (at most loop.size() + 2 entries per depth, fewer than (n + 2)^2 in all)
+  // and the pair table.
   thread_local std::vector<Triangle> triangles;
-  thread_local std::deque<std::vector<Index>> buffers;  // growing keeps references valid
   thread_local std::vector<Vec3> points;
+  thread_local std::vector<std::uint32_t> local;
+  thread_local std::vector<std::uint8_t> joined;
+  const std::size_t n = loop.size();
   triangles.clear();
-  LoopSplitter splitter{m,         e.positions, squared_norm(normal) > 0.0 ? normal : star_normal(e, v),
-                        triangles, buffers,     points};
+  points.resize(n);
+  for (std::size_t k = 0; k < n; ++k) points[k] = e.positions[loop[k]];
+  local.resize((n + 2) * (n + 2));
+  for (std::size_t k = 0; k < n; ++k) local[k] = static_cast<std::uint32_t>(k);
+  joined.assign(n * n, 0);
+  LoopSplitter splitter{m,         loop,
+                        points,    squared_norm(normal) > 0.0 ? normal : star_normal(e, v),
+                        triangles, local.data() + n,
+                        joined};
   if (squared_norm(splitter.normal) == 0.0) return false;
+  const int n_loop = static_cast<int>(n);
   bool ok;
   if (!boundary && phi == 2) {
     // The forced split along the crease; each side gets the normal of v's faces on that side.
     const int i = feature_positions[0], j = feature_positions[1];
     Vec3 first_normal, second_normal;
-    for (int k = 0; k < static_cast<int>(loop.size()); ++k) {
+    for (int k = 0; k < n_loop; ++k) {
       const Vec3& p = e.positions[v];
-      const Vec3 n = cross(e.positions[loop[static_cast<std::size_t>(k)]] - p,
-                           e.positions[loop[(static_cast<std::size_t>(k) + 1) % loop.size()]] - p);
-      (k >= i && k < j ? first_normal : second_normal) += n;
+      const Vec3 c = cross(e.positions[loop[static_cast<std::size_t>(k)]] - p,
+                           e.positions[loop[(static_cast<std::size_t>(k) + 1) % n]] - p);
+      (k >= i && k < j ? first_normal : second_normal) += c;
     }
-    ok = splitter.split_at(loop, i, j, normalized(first_normal), normalized(second_normal));
+    ok = splitter.split_at(local.data(), n_loop, i, j, normalized(first_normal), normalized(second_normal));
   } else {
-    ok = splitter.split(loop);  // for a boundary vertex the chain's closing edge is the forced split
+    // For a boundary vertex the chain's closing edge is the forced split.
+    ok = splitter.split(local.data(), n_loop);
   }
   if (!ok) return false;
   Index feature_a = kInvalidIndex, feature_b = kInvalidIndex;
