@@ -123,7 +123,7 @@ HalfedgeMesh::HalfedgeMesh(Index num_vertices, const std::vector<Triangle>& face
   }
 }
 
-Index HalfedgeMesh::new_edge(Index a, Index b) {
+inline Index HalfedgeMesh::new_edge(Index a, Index b) {
   Index h;
   if (!free_edges_.empty()) {
     h = edge_halfedge(free_edges_.back());
@@ -146,7 +146,7 @@ Index HalfedgeMesh::new_edge(Index a, Index b) {
   return h;
 }
 
-Index HalfedgeMesh::new_face() {
+inline Index HalfedgeMesh::new_face() {
   if (!free_faces_.empty()) {
     const Index f = free_faces_.back();
     free_faces_.pop_back();
@@ -159,14 +159,14 @@ Index HalfedgeMesh::new_face() {
   return faces_size() - 1;
 }
 
-void HalfedgeMesh::delete_edge(Index h) {
+inline void HalfedgeMesh::delete_edge(Index h) {
   halfedge_vertex_[h] = halfedge_vertex_[h ^ 1U] = kInvalid;
   halfedge_face_[h] = halfedge_face_[h ^ 1U] = kInvalid;
   edge_feature_[h >> 1U] = 0;
   free_edges_.push_back(h >> 1U);
 }
 
-void HalfedgeMesh::delete_face(Index f) {
+inline void HalfedgeMesh::delete_face(Index f) {
   face_deleted_[f] = 1;
   face_halfedge_[f] = kInvalid;
   ++deleted_faces_;
