@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <utility>
+#include <vector>
 
 #include "isoremesh/metrics.h"
 #include "metrics/edge_table.h"
@@ -70,17 +72,41 @@ Topology compute_topology(const TriangleMesh& mesh) {
   topo.unreferenced_vertices = nv - topo.referenced_vertices;
 
   {  // duplicates: faces over the same vertex set, whatever their orientation
-    std::vector<Triangle> sorted;
-    sorted.reserve(nf);
-    for (std::size_t f = 0; f < nf; ++f) {
-      if (kind[f] == FaceKind::kInvalidIndex) continue;
+    // The sorted vertex triples, grouped by their smallest vertex (a counting sort), then each
+    // group sorted: equal triples fall into one group, so adjacent equal ones are counted as in
+    // one sort of all, without its O(n log n) comparisons.
+    auto sorted_triple = [&](std::size_t f) {
       Triangle t = mesh.faces[f];
-      std::sort(t.begin(), t.end());
-      sorted.push_back(t);
+      if (t[0] > t[1]) std::swap(t[0], t[1]);
+      if (t[1] > t[2]) std::swap(t[1], t[2]);
+      if (t[0] > t[1]) std::swap(t[0], t[1]);
+      return t;
+    };
+    std::vector<std::size_t> start(nv + 1, 0);
+    for (std::size_t f = 0; f < nf; ++f)
+      if (kind[f] != FaceKind::kInvalidIndex) ++start[sorted_triple(f)[0] + std::size_t{1}];
+    for (std::size_t v = 0; v < nv; ++v) start[v + 1] += start[v];
+    std::vector<Triangle> sorted(start[nv]);
+    {
+      std::vector<std::size_t> fill(start.begin(), start.end() - 1);
+      for (std::size_t f = 0; f < nf; ++f) {
+        if (kind[f] == FaceKind::kInvalidIndex) continue;
+        const Triangle t = sorted_triple(f);
+        sorted[fill[t[0]]++] = t;
+      }
     }
-    std::sort(sorted.begin(), sorted.end());
-    for (std::size_t i = 1; i < sorted.size(); ++i)
-      if (sorted[i] == sorted[i - 1]) ++topo.duplicate_faces;
+    for (std::size_t v = 0; v < nv; ++v) {
+      Triangle* first = sorted.data() + start[v];
+      Triangle* last = sorted.data() + start[v + 1];
+      if (last - first > 32) {
+        std::sort(first, last);
+      } else {
+        for (Triangle* i = first + 1; i < last; ++i)
+          for (Triangle* j = i; j != first && *j < j[-1]; --j) std::swap(*j, j[-1]);
+      }
+      for (Triangle* i = first + 1; i < last; ++i)
+        if (*i == i[-1]) ++topo.duplicate_faces;
+    }
   }
 
   // --- components: faces connected through shared vertices -------------------------------------

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -301,6 +302,27 @@ TEST(Topology, LargeTorus) {
   EXPECT_EQ(topo.genus, 1);
   EXPECT_EQ(topo.faces, 400000u);
   EXPECT_EQ(topo.boundary_loops, 0u);
+}
+
+TEST(Topology, DuplicatesAroundAVertexOfHighValence) {
+  // A fan of 40 faces around vertex 0 (its group of faces is sorted apart from the others'),
+  // three of them repeated, one of those twice and flipped: 4 duplicates in all.
+  TriangleMesh m;
+  m.positions.push_back({0, 0, 0});
+  constexpr int kSides = 40;
+  for (int k = 0; k < kSides; ++k) {
+    const double a = 2.0 * 3.141592653589793 * k / kSides;
+    m.positions.push_back({std::cos(a), std::sin(a), 0});
+  }
+  for (Index k = 0; k < kSides; ++k) m.faces.push_back({0, 1 + k, 1 + (k + 1) % kSides});
+  m.faces.push_back({0, 5, 6});
+  m.faces.push_back({6, 5, 0});
+  m.faces.push_back({1 + 20, 1 + 21, 0});
+  m.faces.push_back({0, 1 + 39, 1});
+  const Topology t = compute_topology(m);
+  EXPECT_EQ(t.duplicate_faces, 4U);
+  m.faces.resize(kSides);
+  EXPECT_EQ(compute_topology(m).duplicate_faces, 0U);
 }
 
 }  // namespace
