@@ -51,14 +51,16 @@ HalfedgeMesh::HalfedgeMesh(Index num_vertices, const std::vector<Triangle>& face
       },
       [](const Directed& d) { return d.key; });
   {
+    // All edges at once (what new_edge would give them one by one: ids in key order, both
+    // half-edges unlinked, no face, no feature); halfedge_vertex_ is filled in below.
     std::size_t edges = 0;
     for (std::size_t k = 0; k < directed.size(); ++k)
       edges += k == 0 || directed[k].key != directed[k - 1].key;
-    halfedge_vertex_.reserve(2 * edges);
-    halfedge_next_.reserve(2 * edges);
-    halfedge_prev_.reserve(2 * edges);
-    halfedge_face_.reserve(2 * edges);
-    edge_feature_.reserve(edges);
+    halfedge_vertex_.resize(2 * edges);
+    halfedge_next_.assign(2 * edges, kInvalid);
+    halfedge_prev_.assign(2 * edges, kInvalid);
+    halfedge_face_.assign(2 * edges, kInvalid);
+    edge_feature_.assign(edges, 0);
   }
   std::vector<Index> face_edge_halfedge(3 * nf);  // half-edge of local edge i of face f
   auto local_index = [&](const Directed& d) {
@@ -67,6 +69,7 @@ HalfedgeMesh::HalfedgeMesh(Index num_vertices, const std::vector<Triangle>& face
       if (t[i] == d.from) return 3 * static_cast<std::size_t>(d.face) + i;
     return std::size_t{0};
   };
+  Index next_halfedge = 0;
   for (std::size_t k = 0; k < directed.size();) {
     std::size_t e = k + 1;
     while (e < directed.size() && directed[e].key == directed[k].key) ++e;
@@ -80,7 +83,10 @@ HalfedgeMesh::HalfedgeMesh(Index num_vertices, const std::vector<Triangle>& face
                       "(inconsistent orientation)",
                       directed[k].from, directed[k].to, directed[k].face, directed[k + 1].face));
     }
-    const Index h = new_edge(directed[k].from, directed[k].to);
+    const Index h = next_halfedge;
+    next_halfedge += 2;
+    halfedge_vertex_[h] = directed[k].to;
+    halfedge_vertex_[h ^ 1U] = directed[k].from;
     halfedge_face_[h] = directed[k].face;
     face_edge_halfedge[local_index(directed[k])] = h;
     if (e - k == 2) {
