@@ -5,6 +5,8 @@
 #include <limits>
 #include <numeric>
 #include <unordered_map>
+#include <utility>
+#include <vector>
 
 #include "isoremesh/errors.h"
 #include "mesh/edge_sort.h"
@@ -20,13 +22,19 @@ double backbone_turn(const std::vector<Vec3>& positions, const Backbone& bb, std
   return std::atan2(norm(cross(in, out)), dot(in, out));
 }
 
-ReferenceMesh ReferenceMesh::build(const TriangleMesh& mesh) {
+ReferenceMesh ReferenceMesh::build(const TriangleMesh& mesh) { return build(mesh, {}); }
+
+ReferenceMesh ReferenceMesh::build(const TriangleMesh& mesh, std::vector<Index> across) {
   ReferenceMesh r;
   r.positions = mesh.positions;
   r.faces = mesh.faces;
   const Index nf = r.num_faces();
   const Index nv = r.num_vertices();
-  r.across.assign(3 * static_cast<std::size_t>(nf), kInvalidIndex);
+  const bool paired = across.size() == 3 * static_cast<std::size_t>(nf);
+  if (paired)
+    r.across = std::move(across);
+  else
+    r.across.assign(3 * static_cast<std::size_t>(nf), kInvalidIndex);
   r.vertex_face.assign(nv, kInvalidIndex);
   r.face_normals.resize(nf);
   r.face_areas.resize(nf);
@@ -37,39 +45,41 @@ ReferenceMesh ReferenceMesh::build(const TriangleMesh& mesh) {
   r.input_vertex.resize(nv);
   std::iota(r.input_vertex.begin(), r.input_vertex.end(), Index{0});
 
-  // Pair half-edges by sorting (a,b) keys: linear memory, no hash map of pairs.
-  struct Key {
-    std::uint64_t key;
-    Index fe;
-  };
   for (Index f = 0; f < nf; ++f)
     for (const Index v : r.faces[f])
       if (r.vertex_face[v] == kInvalidIndex) r.vertex_face[v] = f;
-  // Generated in face-edge order, so a stable sort by key gives the order by (key, face edge).
-  const std::vector<Key> keys = sorted_edge_records<Key>(
-      nv,
-      [&](const auto& emit) {
-        for (Index f = 0; f < nf; ++f) {
-          for (int i = 0; i < 3; ++i) {
-            const Index a = r.faces[f][static_cast<std::size_t>(i)];
-            const Index b = r.faces[f][static_cast<std::size_t>((i + 1) % 3)];
-            const std::uint64_t lo = std::min(a, b);
-            const std::uint64_t hi = std::max(a, b);
-            emit(Key{(lo << 32) | hi, face_edge(f, i)});
+  if (!paired) {
+    // Pair half-edges by sorting (a,b) keys: linear memory, no hash map of pairs.
+    struct Key {
+      std::uint64_t key;
+      Index fe;
+    };
+    // Generated in face-edge order, so a stable sort by key gives the order by (key, face edge).
+    const std::vector<Key> keys = sorted_edge_records<Key>(
+        nv,
+        [&](const auto& emit) {
+          for (Index f = 0; f < nf; ++f) {
+            for (int i = 0; i < 3; ++i) {
+              const Index a = r.faces[f][static_cast<std::size_t>(i)];
+              const Index b = r.faces[f][static_cast<std::size_t>((i + 1) % 3)];
+              const std::uint64_t lo = std::min(a, b);
+              const std::uint64_t hi = std::max(a, b);
+              emit(Key{(lo << 32) | hi, face_edge(f, i)});
+            }
           }
-        }
-      },
-      [](const Key& k) { return k.key; });
-  for (std::size_t k = 0; k < keys.size();) {
-    std::size_t e = k + 1;
-    while (e < keys.size() && keys[e].key == keys[k].key) ++e;
-    if (e - k == 2) {
-      r.across[keys[k].fe] = keys[k + 1].fe;
-      r.across[keys[k + 1].fe] = keys[k].fe;
-    } else if (e - k > 2) {
-      throw InvalidInput("reference mesh: non-manifold edge");
+        },
+        [](const Key& k) { return k.key; });
+    for (std::size_t k = 0; k < keys.size();) {
+      std::size_t e = k + 1;
+      while (e < keys.size() && keys[e].key == keys[k].key) ++e;
+      if (e - k == 2) {
+        r.across[keys[k].fe] = keys[k + 1].fe;
+        r.across[keys[k + 1].fe] = keys[k].fe;
+      } else if (e - k > 2) {
+        throw InvalidInput("reference mesh: non-manifold edge");
+      }
+      k = e;
     }
-    k = e;
   }
   for (std::size_t fe = 0; fe < r.across.size(); ++fe)
     if (r.across[fe] == kInvalidIndex) r.feature[fe] = 1;

@@ -69,6 +69,9 @@ struct ReferenceMesh {
   //! validated manifold, consistently oriented mesh. Density defaults to 1, no feature edges
   //! except the boundary, identity input maps. Vertex normals are left for pre-processing.
   static ReferenceMesh build(const TriangleMesh& mesh);
+  //! The same with the adjacency `across` given (as validate_mesh returns it for `mesh`), so
+  //! that the edges are not grouped again; an `across` of another size is ignored.
+  static ReferenceMesh build(const TriangleMesh& mesh, std::vector<Index> across);
 
   [[nodiscard]] Index num_vertices() const { return static_cast<Index>(positions.size()); }
   [[nodiscard]] Index num_faces() const { return static_cast<Index>(faces.size()); }

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "isoremesh/errors.h"
+#include "mesh/validated_adjacency.h"
 
 namespace isoremesh {
 namespace {
@@ -138,6 +139,12 @@ std::vector<std::pair<Index, Index>> coincident_vertices(const TriangleMesh& mes
 }  // namespace
 
 ValidationReport validate_mesh(TriangleMesh& mesh, std::string_view name, const ValidationOptions& options) {
+  std::vector<Index> across;
+  return validate_mesh(mesh, name, options, across);
+}
+
+ValidationReport validate_mesh(TriangleMesh& mesh, std::string_view name, const ValidationOptions& options,
+                               std::vector<Index>& across) {
   ValidationReport report;
   const std::size_t nv = mesh.num_vertices();
   const std::size_t nf = mesh.num_faces();
@@ -214,7 +221,7 @@ ValidationReport validate_mesh(TriangleMesh& mesh, std::string_view name, const 
   // --- edges: grouped by lower vertex (counting sort), then by higher vertex ----------------------
   // Corners 3f + k are 32-bit, and the top bit of a neighbour entry is a flag.
   if (nf >= (std::size_t{1} << 31) / 3) fail(name, fmt::format("too many faces ({})", nf));
-  std::vector<Index> neighbour(3 * nf, kInvalidIndex);  // face across corner 3f + k's edge | flag
+  std::vector<Index> neighbour(3 * nf, kInvalidIndex);  // corner across corner 3f + k's edge | flag
   constexpr Index kSameDirection = Index{1} << 31;      // both faces traverse the edge the same way
   std::size_t inconsistent_edges = 0;
   std::string first_inconsistent;
@@ -258,8 +265,8 @@ ValidationReport validate_mesh(TriangleMesh& mesh, std::string_view name, const 
           const bool a_forward = mesh.faces[ca / 3][ca % 3] == lo;  // a traverses lo -> hi
           const bool b_forward = mesh.faces[cb / 3][cb % 3] == lo;
           const Index flag = a_forward == b_forward ? kSameDirection : 0;
-          neighbour[ca] = cb / 3 | flag;
-          neighbour[cb] = ca / 3 | flag;
+          neighbour[ca] = cb | flag;
+          neighbour[cb] = ca | flag;
           if (flag != 0 && inconsistent_edges++ == 0) {
             first_inconsistent =
                 fmt::format("edge ({}, {}) is used twice in the same direction by faces {} and {}",
@@ -312,7 +319,7 @@ ValidationReport validate_mesh(TriangleMesh& mesh, std::string_view name, const 
   {
     UnionFind fans(3 * nf);
     for (std::size_t c = 0; c < 3 * nf; ++c) {
-      const Index g = neighbour[c] & ~kSameDirection;
+      const Index g = (neighbour[c] & ~kSameDirection) / 3;
       const std::size_t f = c / 3;
       if (neighbour[c] == kInvalidIndex || g < f) continue;  // each edge once
       // The edge of corner c runs between a and b; join f's and g's corners at each end.
@@ -361,7 +368,7 @@ ValidationReport validate_mesh(TriangleMesh& mesh, std::string_view name, const 
         for (std::size_t k = 0; k < 3; ++k) {
           const Index entry = neighbour[3 * std::size_t{f} + k];
           if (entry == kInvalidIndex) continue;
-          const Index g = entry & ~kSameDirection;
+          const Index g = (entry & ~kSameDirection) / 3;
           const auto wanted = static_cast<signed char>(flip[f] ^ ((entry & kSameDirection) != 0 ? 1 : 0));
           if (flip[g] < 0) {
             flip[g] = wanted;
@@ -436,6 +443,9 @@ ValidationReport validate_mesh(TriangleMesh& mesh, std::string_view name, const 
           fmt::format("{}: dropped {} unreferenced vertices ({})", name, unused.size(), list_some(unused)));
     }
   }
+  // Every pair is consistently oriented here (no flag is set), and renumbering the vertices
+  // left the corners as they were.
+  across = std::move(neighbour);
   return report;
 }
 

@@ -12,6 +12,9 @@
 #include <vector>
 
 #include "isoremesh/errors.h"
+#include "isoremesh/shapes.h"
+#include "mesh/reference_mesh.h"
+#include "mesh/validated_adjacency.h"
 
 namespace isoremesh {
 namespace {
@@ -301,6 +304,27 @@ TEST(Validate, LargeMesh) {
   const ValidationReport report = validate_mesh(big, "torus");
   EXPECT_TRUE(report.warnings.empty());
   EXPECT_EQ(big.faces.size(), 2000000U);
+}
+
+TEST(Validate, AdjacencyIsTheReferenceMeshPairing) {
+  // The adjacency validation hands on is what ReferenceMesh::build finds by itself: closed,
+  // open (boundary edges) and with an unreferenced vertex dropped (vertices renumbered).
+  TriangleMesh with_unused = shapes::open_cylinder(1.0, 2.0, 12, 5);
+  with_unused.positions.insert(with_unused.positions.begin(), Vec3{9, 9, 9});
+  for (Triangle& t : with_unused.faces)
+    for (Index& v : t) ++v;
+  for (TriangleMesh mesh : {shapes::icosphere(2), shapes::open_cylinder(1.0, 2.0, 12, 5),
+                            shapes::disk_with_holes(2), with_unused}) {
+    std::vector<Index> across;
+    validate_mesh(mesh, "mesh", {}, across);
+    const ReferenceMesh own = ReferenceMesh::build(mesh);
+    EXPECT_EQ(across, own.across);
+    const ReferenceMesh given = ReferenceMesh::build(mesh, across);
+    EXPECT_EQ(given.across, own.across);
+    EXPECT_EQ(given.feature, own.feature);
+    EXPECT_EQ(given.vertex_face, own.vertex_face);
+  }
+  EXPECT_EQ(with_unused.positions.size(), shapes::open_cylinder(1.0, 2.0, 12, 5).positions.size() + 1);
 }
 
 }  // namespace
