@@ -8,9 +8,12 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <utility>
+#include <vector>
 
 #include "isoremesh/errors.h"
 #include "isoremesh/validate.h"
+#include "mesh/validated_adjacency.h"
 #include "preprocess/density.h"
 #include "preprocess/feature_grading.h"
 #include "preprocess/preprocess.h"
@@ -91,12 +94,14 @@ RemeshResult remesh(const TriangleMesh& input, const RemeshOptions& options) {
                        options.input_name);
     mesh.vertex_properties[density_key] = options.density.values;
   }
-  const ValidationReport validation = validate_mesh(mesh, options.input_name);
+  std::vector<Index> across;  // the face-edge adjacency validation builds, for the reference mesh
+  const ValidationReport validation = validate_mesh(mesh, options.input_name, {}, across);
   result.warnings = validation.warnings;
   clock.done("validate");
 
   report_progress(options, "pre-process", 0.0);
   PreprocessOptions preprocess_options;
+  preprocess_options.threads = options.threads;
   preprocess_options.features.angle_deg = options.feature_angle_deg;
   preprocess_options.features.user_edges = options.feature_edges;
   preprocess_options.features.corner_angle_deg = options.corner_angle_deg;
@@ -123,7 +128,8 @@ RemeshResult remesh(const TriangleMesh& input, const RemeshOptions& options) {
         slice_spacing_for_budget(area, options.target_vertices, options.slice_spacing);
   }
   SliceStats slice_stats;
-  ReferenceMesh reference = preprocess(mesh, preprocess_options, options.input_name, &slice_stats);
+  ReferenceMesh reference =
+      preprocess(mesh, preprocess_options, options.input_name, &slice_stats, std::move(across));
   std::vector<std::uint8_t> chord_backbones;
   if (feature_tolerance > 0.0) {
     FeatureGradingOptions grading;

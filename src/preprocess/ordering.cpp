@@ -5,7 +5,11 @@
 
 #include <algorithm>
 #include <array>
+#include <future>
 #include <stdexcept>
+#include <thread>
+#include <utility>
+#include <vector>
 
 #include "preprocess/density.h"
 #include "preprocess/preprocess.h"
@@ -26,9 +30,10 @@ std::vector<Index> first_appearance(const std::vector<unsigned>& indices, std::s
     if (!seen[v]) order.push_back(static_cast<Index>(v));
   return order;
 }
-}  // namespace
 
-std::vector<Index> reorder_for_locality(ReferenceMesh& reference, unsigned cache_size) {
+// The Tipsify face order of R and the vertex order by first appearance along it.
+std::pair<std::vector<Index>, std::vector<Index>> locality_orders(const ReferenceMesh& reference,
+                                                                  unsigned cache_size) {
   const std::size_t nf = reference.num_faces();
   const std::size_t nv = reference.num_vertices();
   std::vector<unsigned> indices(3 * nf);
@@ -73,7 +78,13 @@ std::vector<Index> reorder_for_locality(ReferenceMesh& reference, unsigned cache
     face_order[k] = f;
   }
 
-  const std::vector<Index> vertex_order = first_appearance(optimized, nv);
+  return {std::move(face_order), first_appearance(optimized, nv)};
+}
+
+}  // namespace
+
+std::vector<Index> reorder_for_locality(ReferenceMesh& reference, unsigned cache_size) {
+  auto [face_order, vertex_order] = locality_orders(reference, cache_size);
   reference.permute(face_order, vertex_order);
   return face_order;
 }
@@ -89,14 +100,34 @@ std::vector<Index> locality_vertex_order(const std::vector<Triangle>& faces, Ind
 }
 
 ReferenceMesh preprocess(const TriangleMesh& input, const PreprocessOptions& options, std::string_view name,
-                         SliceStats* slice_stats) {
-  ReferenceMesh reference = ReferenceMesh::build(input);
+                         SliceStats* slice_stats, std::vector<Index> validated_across) {
+  ReferenceMesh reference = ReferenceMesh::build(input, std::move(validated_across));
+  const bool slicing = options.slice.spacing > 0.0;
+  // The vertex normals read positions, faces and face normals only, which nothing changes before
+  // the permutation (unless slicing replaces R): with a second thread they are computed while
+  // the features, the density and the locality orders are (each writes only its own arrays).
+  const bool parallel = options.threads != 1 && std::thread::hardware_concurrency() > 1;
+  std::future<void> normals;
+  const auto start_normals = [&] {
+    if (parallel)
+      normals = std::async(std::launch::async, [&reference] { compute_vertex_normals(reference); });
+    else
+      compute_vertex_normals(reference);
+  };
+  if (!slicing) start_normals();
   tag_feature_edges(reference, options.features, name);
   reference.density = density_field(reference, options.density, name);  // before reordering: input ids
   // Slicing carries the features and the density (interpolated: curvature on needles is noisy).
-  if (options.slice.spacing > 0.0) reference = slice_mesh(reference, options.slice, slice_stats);
-  compute_vertex_normals(reference);
-  if (options.reorder) reorder_for_locality(reference, options.tipsify_cache);
+  if (slicing) {
+    reference = slice_mesh(reference, options.slice, slice_stats);
+    start_normals();
+  }
+  if (options.reorder) {
+    auto [face_order, vertex_order] = locality_orders(reference, options.tipsify_cache);
+    if (normals.valid()) normals.get();
+    reference.permute(face_order, vertex_order);
+  }
+  if (normals.valid()) normals.get();
   reference.skeleton =
       build_skeleton(reference, options.features.corner_angle_deg, options.features.corner_min_sector_deg);
   if (options.features.min_backbone_length > 0.0 &&

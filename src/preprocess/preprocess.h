@@ -18,6 +18,9 @@ struct PreprocessOptions {
   //! Mesh slicing (ALGORITHM.md §11), off unless slice.spacing > 0: after feature extraction and
   //! the density on the input, before normals and reordering; the sliced mesh becomes R.
   SliceOptions slice;
+  //! 1: one thread; otherwise the vertex normals are computed on a second thread while the rest
+  //! runs (the result does not depend on it).
+  int threads = 1;
 };
 
 //! Angle-weighted pseudo-normals [Thürmer & Wüthrich 98], ALGORITHM.md §1.
@@ -33,8 +36,10 @@ std::vector<Index> locality_vertex_order(const std::vector<Triangle>& faces, Ind
                                          unsigned cache_size = 24);
 
 //! The whole pre-processing stage for a validated input mesh. `slice_stats`, if given, receives
-//! what slicing did (left untouched when slicing is off).
+//! what slicing did (left untouched when slicing is off). `validated_across`, if not empty, is
+//! the adjacency validate_mesh returned for `input` (ReferenceMesh::build).
 ReferenceMesh preprocess(const TriangleMesh& input, const PreprocessOptions& options = {},
-                         std::string_view name = "input", SliceStats* slice_stats = nullptr);
+                         std::string_view name = "input", SliceStats* slice_stats = nullptr,
+                         std::vector<Index> validated_across = {});
 
 }  // namespace isoremesh

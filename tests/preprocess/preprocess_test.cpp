@@ -108,5 +108,33 @@ TEST(Ordering, LocalityVertexOrderIsAPermutation) {
   EXPECT_EQ(order.size(), mesh.positions.size());
 }
 
+TEST(Preprocess, SecondThreadGivesTheSameReferenceMesh) {
+  // The vertex normals computed on a second thread (with features, curvature density and
+  // slicing, which moves them after the slice) leave every array bit for bit as on one thread.
+  for (const bool slice : {false, true}) {
+    const TriangleMesh mesh = shapes::cube(4);
+    PreprocessOptions one;
+    one.features.angle_deg = 40.0;
+    one.density.mode = DensityMode::curvature;
+    if (slice) one.slice.spacing = 0.3;
+    PreprocessOptions two = one;
+    two.threads = 2;
+    const ReferenceMesh a = preprocess(mesh, one);
+    const ReferenceMesh b = preprocess(mesh, two);
+    ASSERT_EQ(a.num_vertices(), b.num_vertices());
+    if (slice) EXPECT_GT(a.num_vertices(), mesh.num_vertices());  // the slice did cut
+    EXPECT_EQ(a.faces, b.faces);
+    EXPECT_EQ(a.across, b.across);
+    EXPECT_EQ(a.feature, b.feature);
+    EXPECT_EQ(a.density, b.density);
+    EXPECT_EQ(a.input_vertex, b.input_vertex);
+    ASSERT_EQ(a.vertex_normals.size(), b.vertex_normals.size());
+    for (Index v = 0; v < a.num_vertices(); ++v) {
+      EXPECT_EQ(a.positions[v], b.positions[v]);
+      EXPECT_EQ(a.vertex_normals[v], b.vertex_normals[v]) << "vertex " << v;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace isoremesh
