@@ -1,6 +1,8 @@
 // Angle-weighted pseudo-normals, Thürmer & Wüthrich 1998 (ALGORITHM.md §1): independent of how
 // the surface around a vertex is triangulated.
 #include <cmath>
+#include <utility>
+#include <vector>
 
 #include "preprocess/preprocess.h"
 
@@ -10,6 +12,14 @@ void compute_vertex_normals(ReferenceMesh& reference) {
   const Index nv = reference.num_vertices();
   std::vector<Vec3> sum(nv);
   std::vector<Vec3> fallback(nv);
+  std::vector<Vec3> normals(nv);
+  compute_vertex_normals(reference, sum, fallback, normals);
+  reference.vertex_normals = std::move(normals);
+}
+
+void compute_vertex_normals(const ReferenceMesh& reference, std::vector<Vec3>& sum,
+                            std::vector<Vec3>& fallback, std::vector<Vec3>& normals) {
+  const Index nv = reference.num_vertices();
   for (Index f = 0; f < reference.num_faces(); ++f) {
     const Vec3& n = reference.face_normals[f];
     for (int i = 0; i < 3; ++i) {
@@ -22,10 +32,9 @@ void compute_vertex_normals(ReferenceMesh& reference) {
       fallback[v] = n;
     }
   }
-  reference.vertex_normals.resize(nv);
   for (Index v = 0; v < nv; ++v) {
     const Vec3 n = normalized(sum[v]);
-    reference.vertex_normals[v] = squared_norm(n) > 0.0 ? n : fallback[v];
+    normals[v] = squared_norm(n) > 0.0 ? n : fallback[v];
   }
 }
 

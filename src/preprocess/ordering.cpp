@@ -107,12 +107,25 @@ ReferenceMesh preprocess(const TriangleMesh& input, const PreprocessOptions& opt
   // the permutation (unless slicing replaces R): with a second thread they are computed while
   // the features, the density and the locality orders are (each writes only its own arrays).
   const bool parallel = options.threads != 1 && std::thread::hardware_concurrency() > 1;
+  std::vector<Vec3> normal_sum, normal_fallback, vertex_normals;
   std::future<void> normals;
   const auto start_normals = [&] {
-    if (parallel)
-      normals = std::async(std::launch::async, [&reference] { compute_vertex_normals(reference); });
-    else
+    if (!parallel) {
       compute_vertex_normals(reference);
+      return;
+    }
+    const Index nv = reference.num_vertices();
+    normal_sum.assign(nv, Vec3{});
+    normal_fallback.assign(nv, Vec3{});
+    vertex_normals.assign(nv, Vec3{});
+    normals = std::async(std::launch::async, [&] {
+      compute_vertex_normals(reference, normal_sum, normal_fallback, vertex_normals);
+    });
+  };
+  const auto finish_normals = [&] {
+    if (!normals.valid()) return;
+    normals.get();
+    reference.vertex_normals = std::move(vertex_normals);
   };
   if (!slicing) start_normals();
   tag_feature_edges(reference, options.features, name);
@@ -124,10 +137,10 @@ ReferenceMesh preprocess(const TriangleMesh& input, const PreprocessOptions& opt
   }
   if (options.reorder) {
     auto [face_order, vertex_order] = locality_orders(reference, options.tipsify_cache);
-    if (normals.valid()) normals.get();
+    finish_normals();
     reference.permute(face_order, vertex_order);
   }
-  if (normals.valid()) normals.get();
+  finish_normals();
   reference.skeleton =
       build_skeleton(reference, options.features.corner_angle_deg, options.features.corner_min_sector_deg);
   if (options.features.min_backbone_length > 0.0 &&

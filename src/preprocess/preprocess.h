@@ -25,6 +25,11 @@ struct PreprocessOptions {
 
 //! Angle-weighted pseudo-normals [Thürmer & Wüthrich 98], ALGORITHM.md §1.
 void compute_vertex_normals(ReferenceMesh& reference);
+//! The same into `normals`, with the work arrays given: all of num_vertices() elements, `sum`
+//! and `fallback` zero. Allocates nothing (for a second thread, whose own heap would be fresh
+//! pages) and writes nothing but the three arrays.
+void compute_vertex_normals(const ReferenceMesh& reference, std::vector<Vec3>& sum,
+                            std::vector<Vec3>& fallback, std::vector<Vec3>& normals);
 
 //! Tipsify [Sander, Nehab, Barczak 07] face order, then vertices renumbered by first
 //! appearance in that order (unreferenced vertices last). Returns the face order applied.

@@ -122,7 +122,9 @@ TEST(Preprocess, SecondThreadGivesTheSameReferenceMesh) {
     const ReferenceMesh a = preprocess(mesh, one);
     const ReferenceMesh b = preprocess(mesh, two);
     ASSERT_EQ(a.num_vertices(), b.num_vertices());
-    if (slice) EXPECT_GT(a.num_vertices(), mesh.num_vertices());  // the slice did cut
+    if (slice) {
+      EXPECT_GT(a.num_vertices(), mesh.num_vertices());  // the slice did cut
+    }
     EXPECT_EQ(a.faces, b.faces);
     EXPECT_EQ(a.across, b.across);
     EXPECT_EQ(a.feature, b.feature);
