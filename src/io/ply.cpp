@@ -423,6 +423,21 @@ class PlyReader {
         if (static_cast<std::uint64_t>(n) > (size - pos_) / value_bytes) {
           fail_data(element, item, "the file ends inside this element (truncated)");
         }
+        if (is_face && property.target == 0 && n == 3) {
+          // A triangle, the common case: straight into the faces if its indices are valid (what
+          // add_face would do); otherwise the general path below names the problem.
+          const std::int64_t a = load_int<Swap>(base + pos_, property.type);
+          const std::int64_t b = load_int<Swap>(base + pos_ + value_bytes, property.type);
+          const std::int64_t c = load_int<Swap>(base + pos_ + 2 * value_bytes, property.type);
+          const auto valid = [](std::int64_t i) {
+            return i >= 0 && static_cast<std::uint64_t>(i) < kInvalidIndex;
+          };
+          if (valid(a) && valid(b) && valid(c)) {
+            mesh_.faces.push_back({static_cast<Index>(a), static_cast<Index>(b), static_cast<Index>(c)});
+            pos_ += 3 * value_bytes;
+            continue;
+          }
+        }
         if (is_face && property.target == 0) {
           corners_.clear();
           for (std::int64_t k = 0; k < n; ++k) {

@@ -252,6 +252,14 @@ TEST(Ply, MalformedFilesGiveParseErrorsNamingTheProblem) {
   for (const std::int32_t i : {0, -1, 2}) data.append(reinterpret_cast<const char*>(&i), 4);
   expect_parse_error(head + "element face 1\nproperty list uchar int vertex_indices\nend_header\n" + data,
                      {"negative vertex index -1"});
+  {  // a triangle's index beyond the 32-bit range, reported after its three indices were read
+    const std::string header = head + "element face 1\nproperty list uchar uint vertex_indices\nend_header\n";
+    std::string triangle(36, '\0');
+    triangle += '\3';
+    for (const std::uint32_t i : {0U, 1U, 0xffffffffU}) triangle.append(reinterpret_cast<const char*>(&i), 4);
+    expect_parse_error(header + triangle, {"face 0 has a vertex index 4294967295 beyond the 32-bit range",
+                                           "(at byte " + std::to_string(header.size() + 36 + 1 + 12) + ")"});
+  }
   expect_parse_error(
       "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
       "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1\n",
