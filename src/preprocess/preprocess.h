@@ -18,10 +18,18 @@ struct PreprocessOptions {
   //! Mesh slicing (ALGORITHM.md §11), off unless slice.spacing > 0: after feature extraction and
   //! the density on the input, before normals and reordering; the sliced mesh becomes R.
   SliceOptions slice;
+  //! 1: one thread; otherwise the vertex normals are computed on a second thread while the rest
+  //! runs (the result does not depend on it).
+  int threads = 1;
 };
 
 //! Angle-weighted pseudo-normals [Thürmer & Wüthrich 98], ALGORITHM.md §1.
 void compute_vertex_normals(ReferenceMesh& reference);
+//! The same into `normals`, with the work arrays given: all of num_vertices() elements, `sum`
+//! and `fallback` zero. Allocates nothing (for a second thread, whose own heap would be fresh
+//! pages) and writes nothing but the three arrays.
+void compute_vertex_normals(const ReferenceMesh& reference, std::vector<Vec3>& sum,
+                            std::vector<Vec3>& fallback, std::vector<Vec3>& normals);
 
 //! Tipsify [Sander, Nehab, Barczak 07] face order, then vertices renumbered by first
 //! appearance in that order (unreferenced vertices last). Returns the face order applied.
@@ -33,8 +41,10 @@ std::vector<Index> locality_vertex_order(const std::vector<Triangle>& faces, Ind
                                          unsigned cache_size = 24);
 
 //! The whole pre-processing stage for a validated input mesh. `slice_stats`, if given, receives
-//! what slicing did (left untouched when slicing is off).
+//! what slicing did (left untouched when slicing is off). `validated_across`, if not empty, is
+//! the adjacency validate_mesh returned for `input` (ReferenceMesh::build).
 ReferenceMesh preprocess(const TriangleMesh& input, const PreprocessOptions& options = {},
-                         std::string_view name = "input", SliceStats* slice_stats = nullptr);
+                         std::string_view name = "input", SliceStats* slice_stats = nullptr,
+                         std::vector<Index> validated_across = {});
 
 }  // namespace isoremesh
