@@ -29,6 +29,9 @@ struct Case {
   double min_avg_angle = 0.0;  // Table 1's Avg∠ lower bound
   double min_angle = 0.0;      // Table 1's Min∠ lower bound
   double max_share_below_30 = 1.0;
+  //! One-sided distance from the input's feature edges to the output's (both detected at
+  //! feature_angle), as a fraction of the bounding-box diagonal; 0: not checked.
+  double max_feature_distance = 0.0;
 };
 
 class SharedMesh : public ::testing::TestWithParam<Case> {};
@@ -76,6 +79,16 @@ TEST_P(SharedMesh, RemeshKeepsGuaranteesAndQuality) {
   for (Index corner : input_features.corners)
     EXPECT_TRUE(std::binary_search(positions.begin(), positions.end(), input.positions[corner], less))
         << "corner " << corner << " is lost";
+  if (c.max_feature_distance > 0.0) {
+    const FeatureSkeletonInfo output_features = extract_feature_skeleton(result.mesh, detection);
+    Vec3 lo = input.positions[0], hi = lo;
+    for (const Vec3& p : input.positions) {
+      lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
+      hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
+    }
+    EXPECT_LE(feature_edge_distance(input, input_features.edges, result.mesh, output_features.edges),
+              c.max_feature_distance * norm(hi - lo));
+  }
   if (in.boundary_loops > 0) {
     FeatureDetection boundary_only;
     const FeatureSkeletonInfo in_boundary = extract_feature_skeleton(input, boundary_only);
@@ -95,12 +108,12 @@ INSTANTIATE_TEST_SUITE_P(Corpus, SharedMesh,
                                            Case{"igea.off", 10000, -1.0, 53.0, 30.0, 0.0},
                                            Case{"mannequin.off", 5000, -1.0, 53.0, 30.0, 0.0},
                                            Case{"fertility.off", 5000, -1.0, 53.0, 30.0, 0.0},
-                                           Case{"fandisk.obj", 4000, 40.0, 52.0, 20.0, 0.005},
+                                           Case{"fandisk.obj", 4000, 40.0, 52.0, 20.0, 0.005, 1.2e-3},
                                            Case{"camelhead.off", 3800, -1.0, 52.5, 0.0, 0.01},
                                            Case{"cylinder_open.off", 1200, -1.0, 52.5, 30.0, 0.0},
                                            Case{"bones.off", 3000, -1.0, 52.0, 0.0, 0.02},
-                                           Case{"couplingdown.off", 2000, 40.0, 40.0, 0.0, 0.3},
-                                           Case{"openscad_logo.off", 3000, 40.0, 50.0, 0.0, 0.02}),
+                                           Case{"couplingdown.off", 2000, 40.0, 40.0, 0.0, 0.3, 2.5e-3},
+                                           Case{"openscad_logo.off", 3000, 40.0, 50.0, 0.0, 0.02, 2e-3}),
                          [](const ::testing::TestParamInfo<Case>& param_info) {
                            std::string name =
                                param_info.param.file.substr(0, param_info.param.file.find('.'));
