@@ -291,6 +291,12 @@ struct Kernel {
     return move_towards(v, refs, positions, w, omega * centroid, out);
   }
 
+  // The step of the iteration: ODT or Lloyd.
+  Outcome step(bool odt, Index v, const SurfacePoint* refs, const Vec3* positions, Workspace& w,
+               Proposal& out) const {
+    return odt ? propose_odt(v, refs, positions, w, out) : propose(v, refs, positions, w, out);
+  }
+
   // The ODT step (RelaxOptions::odt_iterations): v moves to the ODT position of its fan, unless
   // that leaves the fan's smallest angle below both odt_guard_sin2 and its present value. Where
   // the fan has no ODT position, the Lloyd step instead.
@@ -880,8 +886,7 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
             if (i + 2 < end) prefetch_face(mesh.refs[members[i + 2]].face);
             if (i + 1 < end) prefetch_corners(mesh.refs[members[i + 1]].face);
             Proposal p;
-            const Outcome o = odt_step ? kernel.propose_odt(v, mesh.refs.data(), mesh.positions.data(), w, p)
-                                       : kernel.propose(v, mesh.refs.data(), mesh.positions.data(), w, p);
+            const Outcome o = kernel.step(odt_step, v, mesh.refs.data(), mesh.positions.data(), w, p);
             cs.count(o, p);
             if (o != Outcome::moved) continue;
             mesh.refs[v] = p.ref;
@@ -901,9 +906,8 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
         for (std::size_t i = c * kChunk; i < end; ++i) {
           const auto v = static_cast<Index>(i);
           Proposal p;
-          const Outcome o = !free[v]   ? Outcome::fixed
-                            : odt_step ? kernel.propose_odt(v, mesh.refs.data(), mesh.positions.data(), w, p)
-                                       : kernel.propose(v, mesh.refs.data(), mesh.positions.data(), w, p);
+          const Outcome o = free[v] ? kernel.step(odt_step, v, mesh.refs.data(), mesh.positions.data(), w, p)
+                                    : Outcome::fixed;
           outcome[v] = o;
           step[v] = p.step;
           barrier[v] = p.barrier ? 1 : 0;

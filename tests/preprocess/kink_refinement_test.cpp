@@ -51,11 +51,17 @@ TriangleMesh spiked_plate() {
   return m;
 }
 
-TEST(KinkWedges, OnlyTheTipFaceOfTheSpikeIsMarked) {
+// Crease detection at 40° with the automatic tolerance's corner rule (remesh()'s settings).
+PreprocessOptions kink_options() {
   PreprocessOptions options;
   options.features.angle_deg = 40.0;
   options.features.corner_angle_deg = kToleranceKinkAngleDeg;
   options.features.corner_min_sector_deg = kToleranceKinkMinSectorDeg;
+  return options;
+}
+
+TEST(KinkWedges, OnlyTheTipFaceOfTheSpikeIsMarked) {
+  const PreprocessOptions options = kink_options();
   const TriangleMesh plate = spiked_plate();
   ReferenceMesh r = preprocess(plate, options);
   EXPECT_EQ(mark_kink_wedges(r, kToleranceKinkAngleDeg), 1u);
@@ -72,10 +78,7 @@ TEST(KinkWedges, OnlyTheTipFaceOfTheSpikeIsMarked) {
 // Kink sources: the tip's spacing is refined past the line cap (max_refinement), so that the
 // chord across it meets the tolerance; without them the tip is left out (a kink).
 TEST(KinkRefinement, TheTipIsRefinedPastTheLineCap) {
-  PreprocessOptions options;
-  options.features.angle_deg = 40.0;
-  options.features.corner_angle_deg = kToleranceKinkAngleDeg;
-  options.features.corner_min_sector_deg = kToleranceKinkMinSectorDeg;
+  const PreprocessOptions options = kink_options();
   const TriangleMesh plate = spiked_plate();
   auto tip_factor = [&](double kink_refinement, std::size_t& kink_sources) {
     ReferenceMesh r = preprocess(plate, options);

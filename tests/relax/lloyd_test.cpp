@@ -65,6 +65,15 @@ void jitter(EvolvingMesh& e, const ReferenceMesh& r, Rng& rng, double amplitude)
   }
 }
 
+// E as a copy of `mesh` (R's input) with its free vertices jittered along R.
+EvolvingMesh jittered_copy(const TriangleMesh& mesh, const ReferenceMesh& r, std::uint64_t seed,
+                           double amplitude) {
+  Rng rng(seed);
+  EvolvingMesh e = test::evolving_copy(mesh, r);
+  jitter(e, r, rng, amplitude);
+  return e;
+}
+
 struct Quality {
   double min_angle = 180.0;   // degrees
   double mean_min_angle = 0;  // degrees
@@ -254,11 +263,9 @@ TEST_P(RelaxOrderings, SphereStaysOnSurfaceAndImproves) {
 // Over-relaxation (ω = 1.8, the default) gets further towards the CVT within the same number
 // of iterations than plain Lloyd steps (ω = 1), in both orderings, without folds.
 TEST_P(RelaxOrderings, OverRelaxationConvergesFaster) {
-  Rng rng(23);
   const TriangleMesh torus = shapes::uv_torus(1.0, 0.4, 60, 24);
   const ReferenceMesh r = ReferenceMesh::build(torus);
-  EvolvingMesh start = test::evolving_copy(torus, r);
-  jitter(start, r, rng, 0.06);
+  const EvolvingMesh start = jittered_copy(torus, r, 23, 0.06);
   auto run = [&](double omega) {
     EvolvingMesh e = start;
     RelaxOptions options;
@@ -281,11 +288,9 @@ TEST_P(RelaxOrderings, OverRelaxationConvergesFaster) {
 // number of Lloyd iterations gives, keep every vertex on R without folds, and give the same
 // result for any thread count.
 TEST_P(RelaxOrderings, OdtStepsWidenTheAngles) {
-  Rng rng(29);
   const TriangleMesh torus = shapes::uv_torus(1.0, 0.4, 60, 24);
   const ReferenceMesh r = ReferenceMesh::build(torus);
-  EvolvingMesh start = test::evolving_copy(torus, r);
-  jitter(start, r, rng, 0.06);
+  const EvolvingMesh start = jittered_copy(torus, r, 29, 0.06);
   auto run = [&](int odt, int threads) {
     EvolvingMesh e = start;
     RelaxOptions options;
