@@ -563,17 +563,25 @@ GapStats repair_gaps(EvolvingMesh& e, const ReferenceMesh& r, const std::vector<
       mesh_index.update(e);
       const std::vector<Index>& face_of_triangle = mesh_index.face_of_triangle();
       const TriangleBvh& bvh = mesh_index.bvh();
-      Index hint = kInvalidIndex;
-      for (const Index g : large) {
-        const Triangle& t = r.faces[g];
-        const Vec3 centroid = (r.positions[t[0]] + r.positions[t[1]] + r.positions[t[2]]) / 3.0;
-        const TriangleBvh::Hit hit = bvh.closest(centroid, hint);
-        hint = hit.face;
-        const Index f = face_of_triangle[hit.face];
-        const auto v = m.face_vertices(f);
-        if (hit.distance > ratio * mean_edge(triangle_of(e, v[0], v[1], v[2])))
-          far_points.push_back({hit.distance, centroid, f});
-      }
+      // In fixed chunks, each starting without a hint (R's faces come in a coherent order, so
+      // the previous face's nearest triangle is a good start): the same for any thread count.
+      std::vector<FarPoint> far_faces(large.size());
+      pool.run((large.size() + kChunk - 1) / kChunk, [&](std::size_t c, int) {
+        const std::size_t end = std::min(large.size(), (c + 1) * kChunk);
+        Index hint = kInvalidIndex;
+        for (std::size_t i = c * kChunk; i < end; ++i) {
+          const Triangle& t = r.faces[large[i]];
+          const Vec3 centroid = (r.positions[t[0]] + r.positions[t[1]] + r.positions[t[2]]) / 3.0;
+          const TriangleBvh::Hit hit = bvh.closest(centroid, hint);
+          hint = hit.face;
+          const Index f = face_of_triangle[hit.face];
+          const auto v = m.face_vertices(f);
+          if (hit.distance > ratio * mean_edge(triangle_of(e, v[0], v[1], v[2])))
+            far_faces[i] = {hit.distance, centroid, f};
+        }
+      });
+      for (const FarPoint& far : far_faces)
+        if (far.face != kInvalidIndex) far_points.push_back(far);
     }
   }
   std::stable_sort(far_points.begin(), far_points.end(),

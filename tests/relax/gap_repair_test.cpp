@@ -196,6 +196,33 @@ TEST(GapRepair, SameResultForAnyThreadCount) {
   EXPECT_EQ(one.mesh.mesh.triangles(), two.mesh.mesh.triangles());
 }
 
+// Denser than the input (output edges about 0.05 against 0.08): every face of R is larger than
+// the mesh's edges, and the centroids of R's large faces are screened in several fixed chunks.
+// A ratio this small makes far samples of many of the mesh's triangles (its chords cut below R's
+// faces), so that the comparison covers repairs too.
+TEST(GapRepair, SameResultForAnyThreadCountWithLargeInputFaces) {
+  Scene one{pitted_sphere(), {}, {}};
+  one.reference = preprocess(one.input, {}, "pitted sphere");
+  one.mesh = test::relaxed_mesh(one.reference, 5000);
+  Scene two = one;
+  std::vector<std::uint8_t> locked(one.mesh.mesh.vertices_size(), 0);
+  relaxation::WorkerPool pool_one(1), pool_two(2);
+  constexpr double kSmallRatio = 0.002;
+  const relaxation::GapStats a =
+      relaxation::repair_gaps(one.mesh, one.reference, all_free(one.mesh), locked, kSmallRatio, 1000, kAngle,
+                              kGain, kNudge, {}, pool_one);
+  const relaxation::GapStats b =
+      relaxation::repair_gaps(two.mesh, two.reference, all_free(two.mesh), locked, kSmallRatio, 1000, kAngle,
+                              kGain, kNudge, {}, pool_two);
+  EXPECT_GT(a.flips + a.moves, 0u);
+  EXPECT_EQ(a.flips, b.flips);
+  EXPECT_EQ(a.moves, b.moves);
+  EXPECT_EQ(a.input_flips, b.input_flips);
+  EXPECT_EQ(a.input_moves, b.input_moves);
+  EXPECT_EQ(one.mesh.positions, two.mesh.positions);
+  EXPECT_EQ(one.mesh.mesh.triangles(), two.mesh.mesh.triangles());
+}
+
 TEST(GapRepair, RelaxWithGapRepairBringsThePitsCloser) {
   Scene s{pitted_sphere(), {}, {}};
   s.reference = preprocess(s.input, {}, "pitted sphere");
