@@ -4,10 +4,12 @@
 #include <fmt/core.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <exception>
+#include <filesystem>
 #include <fstream>
 #include <future>
 #include <nlohmann/json.hpp>
@@ -15,6 +17,7 @@
 
 #include "commands.h"
 #include "density_args.h"
+#include "huge_pages.h"
 #include "isoremesh/errors.h"
 #include "isoremesh/feature_edges.h"
 #include "isoremesh/io.h"
@@ -80,8 +83,21 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
+// Heap to fault in ahead (prefault_heap): about what a run on a file of this size allocates on
+// the main thread's heap (fandisk, 0.4 MB: about 10 MiB; the horse, 2.4 MB: about 45 MiB), and
+// nothing for large inputs, whose runs are long and whose peak memory matters more.
+std::size_t heap_to_prefault(const std::string& path) {
+  constexpr std::uintmax_t kLargeInput = std::uintmax_t{16} << 20;
+  constexpr std::size_t kMin = std::size_t{4} << 20, kMax = std::size_t{48} << 20;
+  std::error_code error;
+  const std::uintmax_t size = std::filesystem::file_size(path, error);
+  if (error || size > kLargeInput) return 0;
+  return std::clamp(static_cast<std::size_t>(24 * size), kMin, kMax);
+}
+
 int run_remesh(const RemeshArgs& args) {
   const bool show_progress = !args.quiet && isatty(fileno(stderr)) != 0;
+  prefault_heap(heap_to_prefault(args.input));
   RemeshResult result;
   std::vector<StageTiming> timings;
   auto start = std::chrono::steady_clock::now();
@@ -123,13 +139,15 @@ int run_remesh(const RemeshArgs& args) {
   options.slice_spacing = args.slice_spacing;
   options.density = make_density_options(args.density, input, args.input, "uniform");
   if (!args.feature_edges.empty()) options.feature_edges = read_feature_edges(args.feature_edges);
-  if (show_progress) {
-    options.progress = [](std::string_view stage, double fraction) {
+  options.progress = [show_progress](std::string_view stage, double fraction) {
+    // The relaxation keeps both cores busy: the page-fault thread must not take one from it.
+    if (stage != "pre-process") stop_prefault();
+    if (show_progress) {
       fmt::print(stderr, "\r{:<12} {:5.1f}%", stage, 100.0 * fraction);
       std::fflush(stderr);
-      return true;
-    };
-  }
+    }
+    return true;
+  };
   result = remesh(input, options);
   if (show_progress) fmt::print(stderr, "\r{:<20}\r", "");
   timings.insert(timings.end(), result.timings.begin(), result.timings.end());
