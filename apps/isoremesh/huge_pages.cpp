@@ -23,6 +23,7 @@
 // the others at the end of every pass.
 #include "huge_pages.h"
 
+#include <atomic>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
@@ -37,24 +38,38 @@
 
 #include <algorithm>
 #include <array>
-#include <atomic>
 #include <cstdint>
 #include <thread>
 #endif
 
 namespace isoremesh::cli {
 
+namespace {
+
+// Whether the environment variable `name` is "0".
+[[maybe_unused]] bool switched_off(const char* name) {
+  const char* value = std::getenv(name);
+  return value != nullptr && std::strcmp(value, "0") == 0;
+}
+
+// Whether Valgrind's preload library is in the process.
+[[maybe_unused]] bool under_valgrind() {
+  const char* preload = std::getenv("LD_PRELOAD");
+  return preload != nullptr && std::strstr(preload, "vgpreload") != nullptr;
+}
+
+std::atomic<bool> prefault_stopped{false};
+
+}  // namespace
+
 void use_huge_pages(char** argv) {
 #if defined(__linux__) && defined(__GLIBC__) && !defined(__SANITIZE_ADDRESS__) && \
     !defined(__SANITIZE_THREAD__)
-  const char* off = std::getenv("ISOREMESH_HUGE_PAGES");
-  if (off != nullptr && std::strcmp(off, "0") == 0) return;
+  if (switched_off("ISOREMESH_HUGE_PAGES")) return;
   const char* tunables = std::getenv("GLIBC_TUNABLES");
   if (tunables != nullptr && std::strstr(tunables, "glibc.malloc.hugetlb") != nullptr)
-    return;  // set, or restarted
-  const char* preload = std::getenv("LD_PRELOAD");
-  if (preload != nullptr && std::strstr(preload, "vgpreload") != nullptr)
-    return;  // Valgrind would lose the process
+    return;                      // set, or restarted
+  if (under_valgrind()) return;  // Valgrind would lose the process
   std::ifstream thp("/sys/kernel/mm/transparent_hugepage/enabled");
   std::string modes;
   if (!std::getline(thp, modes) || modes.find("[never]") != std::string::npos) return;
@@ -82,10 +97,6 @@ void tune_allocator() {
 #endif
 }
 
-namespace {
-std::atomic<bool> prefault_stopped{false};
-}  // namespace
-
 void stop_prefault() { prefault_stopped.store(true, std::memory_order_relaxed); }
 
 void prefault_heap(std::size_t bytes) {
@@ -95,10 +106,7 @@ void prefault_heap(std::size_t bytes) {
   constexpr std::size_t kStep = std::size_t{2} << 20;  // populated per call
   constexpr int kDefaultTopPad = 128 * 1024;           // glibc's M_TOP_PAD default
   if (bytes < kStep || bytes > (std::size_t{1} << 30)) return;
-  const char* off = std::getenv("ISOREMESH_PREFAULT");
-  if (off != nullptr && std::strcmp(off, "0") == 0) return;
-  const char* preload = std::getenv("LD_PRELOAD");
-  if (preload != nullptr && std::strstr(preload, "vgpreload") != nullptr) return;  // not glibc's malloc
+  if (switched_off("ISOREMESH_PREFAULT") || under_valgrind()) return;  // Valgrind: not glibc's malloc
   // The next growth of the heap adds `bytes` at its top, where the following allocations go.
   mallopt(M_TOP_PAD, static_cast<int>(bytes));
   void* probe = std::malloc(64);
