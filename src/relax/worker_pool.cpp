@@ -59,16 +59,19 @@ void WorkerPool::take_tasks(int thread) {
   // mesh order, so each thread keeps to its own part of the mesh from one job to the next, and
   // the vertex data it reads were mostly written by itself (not moved between the cores' caches).
   const bool from_front = thread == 0;
+  // Returns are counted here and added to done_ once, when the job has no tasks left: an atomic
+  // add per task would move done_'s cache line between the cores for every task. The claimed
+  // tasks not yet added keep the job open, so fn_, context_ and tasks_ stay this job's.
+  std::uint32_t returned = 0;
+  std::uint32_t total = 0;
   std::uint64_t w = work_.load(std::memory_order_acquire);
   for (;;) {
     const std::uint64_t front = front_of(w), back = back_of(w);
-    if (front >= back) return;
+    if (front >= back) break;
     const std::uint64_t claimed = from_front ? front : back - 1;
     const std::uint64_t next = from_front ? w + (std::uint64_t{1} << 24) : w - 1;
     if (!work_.compare_exchange_weak(w, next, std::memory_order_acq_rel, std::memory_order_acquire)) continue;
-    // The claimed task keeps the job open, so fn_, context_ and tasks_ are this job's (until
-    // the fetch_add below returns it: tasks_ is read before).
-    const std::uint32_t total = tasks_;
+    total = tasks_;
     if (!cancelled_.load(std::memory_order_relaxed)) {
       try {
         fn_(context_, static_cast<std::size_t>(claimed), thread);
@@ -78,9 +81,11 @@ void WorkerPool::take_tasks(int thread) {
         cancelled_.store(true, std::memory_order_relaxed);
       }
     }
-    if (done_.fetch_add(1, std::memory_order_acq_rel) + 1 == total) done_.notify_one();
+    ++returned;
     w = work_.load(std::memory_order_acquire);
   }
+  if (returned > 0 && done_.fetch_add(returned, std::memory_order_acq_rel) + returned == total)
+    done_.notify_one();
 }
 
 void WorkerPool::worker_loop(int thread) {

@@ -57,14 +57,17 @@ class WorkerPool {
   TaskFn fn_ = nullptr;
   const void* context_ = nullptr;
   std::uint32_t tasks_ = 0;
-  // Job number (16 bits, against ABA), then the unclaimed tasks [front, back) (24 bits each):
-  // thread 0 claims at the front, the workers at the back.
-  std::atomic<std::uint64_t> work_{0};
-  std::atomic<std::uint32_t> generation_{0};  // the job number, for sleeping workers
-  std::atomic<std::uint32_t> done_{0};        // tasks of the current job that have returned
   std::atomic<bool> cancelled_{false};
-  std::atomic<bool> stop_{false};
   std::uint32_t job_ = 0;
+  // The words the threads write while they work, each on a cache line of its own, apart from the
+  // job above: the threads claim tasks from work_ all through a job, spinning workers poll
+  // generation_ between jobs, and done_ takes one add per thread and job.
+  // work_: job number (16 bits, against ABA), then the unclaimed tasks [front, back) (24 bits
+  // each): thread 0 claims at the front, the workers at the back.
+  alignas(64) std::atomic<std::uint64_t> work_{0};
+  alignas(64) std::atomic<std::uint32_t> generation_{0};  // the job number, for sleeping workers
+  std::atomic<bool> stop_{false};
+  alignas(64) std::atomic<std::uint32_t> done_{0};  // tasks of the current job that have returned
   std::mutex error_mutex_;
   std::exception_ptr error_;
 };
