@@ -9,6 +9,7 @@
 #include <numbers>
 
 #include "isoremesh/metrics.h"
+#include "relax/ball_grid.h"
 #include "relax/triangle_guards.h"
 
 namespace isoremesh::relaxation {
@@ -122,6 +123,17 @@ double mean_edge(const EvolvingMesh& e, Index f) {
   return (norm(b - a) + norm(c - b) + norm(a - c)) / 3.0;
 }
 
+// The median of the candidates' h: the cell size of the grids that find the balls of a pass near
+// a candidate.
+double median_h(const std::vector<FarPoint>& candidates) {
+  if (candidates.empty()) return 0.0;
+  std::vector<double> h(candidates.size());
+  std::transform(candidates.begin(), candidates.end(), h.begin(), [](const FarPoint& c) { return c.h; });
+  const auto middle = h.begin() + static_cast<std::ptrdiff_t>(h.size() / 2);
+  std::nth_element(h.begin(), middle, h.end());
+  return *middle;
+}
+
 // The free vertices of face f and their neighbours, accepted by `keep`, nearest to p first.
 template <class Keep>
 void nearby_vertices(const EvolvingMesh& e, Index f, const Vec3& p, Keep&& keep, std::vector<Index>& near) {
@@ -154,6 +166,7 @@ PinStats pin_far_points(EvolvingMesh& e, const ReferenceMesh& r, const std::vect
   const double floor_sin2 = std::pow(std::sin(min_angle_deg * std::numbers::pi / 180.0), 2);
   std::vector<Vec3> pins;  // positions pinned in this pass
   std::vector<double> pin_radius;
+  BallGrid pin_grid(median_h(candidates));
   std::vector<Index> near;
   std::vector<Vec3> ring;
   std::vector<Index> ring_vertices;
@@ -161,9 +174,7 @@ PinStats pin_far_points(EvolvingMesh& e, const ReferenceMesh& r, const std::vect
     const Index i = c.vertex;
     const Vec3& p = r.positions[i];
     const double h = mean_edge(e, c.face);  // with the pins of this pass so far
-    bool covered = false;
-    for (std::size_t k = 0; k < pins.size() && !covered; ++k) covered = norm(pins[k] - p) < pin_radius[k];
-    if (covered) continue;
+    if (pin_grid.any_near(p, [&](std::uint32_t k) { return norm(pins[k] - p) < pin_radius[k]; })) continue;
     // Free, untethered vertices of the nearest triangle and their neighbours, nearest first.
     nearby_vertices(
         e, c.face, p, [&](Index v) { return free[v] && tether_r2[v] < 0.0; }, near);
@@ -198,6 +209,7 @@ PinStats pin_far_points(EvolvingMesh& e, const ReferenceMesh& r, const std::vect
     e.positions[best] = r.point(target);
     tether[best] = e.positions[best];
     tether_r2[best] = (tether_length * h) * (tether_length * h);
+    pin_grid.insert(p, h, static_cast<std::uint32_t>(pins.size()));
     pins.push_back(p);
     pin_radius.push_back(h);
     ++stats.pinned;
@@ -286,6 +298,9 @@ SnapStats snap_far_points(EvolvingMesh& e, const ReferenceMesh& r, const std::ve
   std::vector<Vec3> failed;
   std::vector<double> failed_radius;
   double failed_distance = 0.0;
+  const double cell = median_h(candidates);
+  BallGrid moved_grid(cell);
+  BallGrid failed_grid(kFocusReach * cell);
   std::vector<Index> near, ring;
   std::vector<Vec3> ring_positions;
   ErrorProbe probe(r);
@@ -294,18 +309,19 @@ SnapStats snap_far_points(EvolvingMesh& e, const ReferenceMesh& r, const std::ve
     if (stats.snapped >= max_snaps) break;
     const Index i = c.vertex;
     const Vec3& p = r.positions[i];
-    bool covered = false;
-    for (std::size_t k = 0; k < moved_to.size() && !covered; ++k)
-      covered = squared_norm(moved_to[k] - p) < moved_radius[k] * moved_radius[k];
+    const bool covered = moved_grid.any_near(p, [&](std::uint32_t k) {
+      return squared_norm(moved_to[k] - p) < moved_radius[k] * moved_radius[k];
+    });
     if (covered) continue;  // the mesh around it changed; the next pass looks again
     // Once a candidate could not be snapped, it bounds the Hausdorff distance from below: snaps
     // elsewhere would cost triangle quality for nothing. Only candidates nearly as far, or
     // within two edge lengths of a failed one (whose snaps may cover it), are tried then.
     if (!failed.empty()) {
-      bool near_failed = c.distance >= kFocusShare * failed_distance;
-      for (std::size_t k = 0; k < failed.size() && !near_failed; ++k)
-        near_failed =
-            squared_norm(failed[k] - p) < kFocusReach * kFocusReach * failed_radius[k] * failed_radius[k];
+      const bool near_failed =
+          c.distance >= kFocusShare * failed_distance || failed_grid.any_near(p, [&](std::uint32_t k) {
+            return squared_norm(failed[k] - p) <
+                   kFocusReach * kFocusReach * failed_radius[k] * failed_radius[k];
+          });
       if (!near_failed) continue;
     }
     // Not next to a snapped vertex: a triangle with two of them could not be repaired later.
@@ -367,12 +383,14 @@ SnapStats snap_far_points(EvolvingMesh& e, const ReferenceMesh& r, const std::ve
     }
     if (best == kInvalidIndex) {
       if (failed.empty()) failed_distance = c.distance;
+      failed_grid.insert(p, kFocusReach * c.h, static_cast<std::uint32_t>(failed.size()));
       failed.push_back(p);
       stats.failed.push_back({i, c.face});
       failed_radius.push_back(c.h);
       continue;
     }
     snapped[best] = 1;
+    moved_grid.insert(p, c.h, static_cast<std::uint32_t>(moved_to.size()));
     moved_to.push_back(p);
     moved_radius.push_back(c.h);
     ++stats.snapped;
