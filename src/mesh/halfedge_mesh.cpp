@@ -229,11 +229,29 @@ bool HalfedgeMesh::is_flip_ok(Index h) const {
   const Index c = to_vertex(next(h));
   const Index d = to_vertex(next(o));
   if (c == d) return false;
-  const auto keeps_degree = [&](Index v) {
-    return is_boundary_vertex(v) ? valence(v) >= 3 : valence(v) >= 4;
+  // Both walks stop early, so that a flip test costs O(1) beside vertices of high valence (fans
+  // of CAD and STL meshes) rather than O(valence) for each of a, b and c.
+  const auto valence_at_least = [&](Index v, Index k) {
+    Index n = 0;
+    const Index start = vertex_halfedge_[v];
+    Index g = start;
+    do {
+      if (++n >= k) return true;
+      g = ccw_rotated(g);
+    } while (g != start);
+    return false;
   };
+  const auto keeps_degree = [&](Index v) { return valence_at_least(v, is_boundary_vertex(v) ? 3 : 4); };
   if (!keeps_degree(a) || !keeps_degree(b)) return false;
-  return find_halfedge(c, d) == kInvalid;
+  // Is there an edge c–d? It lies in both rings: walk them in step, until either ends.
+  const Index start_c = vertex_halfedge_[c], start_d = vertex_halfedge_[d];
+  Index hc = start_c, hd = start_d;
+  do {
+    if (to_vertex(hc) == d || to_vertex(hd) == c) return false;
+    hc = ccw_rotated(hc);
+    hd = ccw_rotated(hd);
+  } while (hc != start_c && hd != start_d);
+  return true;
 }
 
 void HalfedgeMesh::flip(Index h) {

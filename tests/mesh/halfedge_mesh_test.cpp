@@ -119,6 +119,44 @@ TEST(HalfedgeMesh, RandomFlipsKeepInvariants) {
   EXPECT_EQ(euler(m), 1);
 }
 
+// is_flip_ok stops its valence counts and its search for the edge c–d early; it must still
+// answer as the definition does, on open and closed meshes, after flips have made vertices of
+// valence 3 and joined opposite vertices, and around a vertex of high valence.
+TEST(HalfedgeMesh, FlipTestAgreesWithItsDefinition) {
+  auto by_definition = [](const HalfedgeMesh& m, Index h) {
+    if (m.is_boundary_edge(h)) return false;
+    const Index a = m.from_vertex(h), b = m.to_vertex(h);
+    const Index c = m.to_vertex(m.next(h)), d = m.to_vertex(m.next(HalfedgeMesh::opposite(h)));
+    const auto keeps = [&](Index v) { return m.valence(v) >= (m.is_boundary_vertex(v) ? 3U : 4U); };
+    return c != d && keeps(a) && keeps(b) && m.find_halfedge(c, d) == HalfedgeMesh::kInvalid;
+  };
+  // A fan of 40 triangles around vertex 0, closed into a cone by a second fan around vertex 41.
+  std::vector<Triangle> cone;
+  for (Index k = 0; k < 40; ++k) {
+    const Index u = 1 + k, w = 1 + (k + 1) % 40;
+    cone.push_back({0, u, w});
+    cone.push_back({41, w, u});
+  }
+  std::vector<HalfedgeMesh> meshes;
+  meshes.emplace_back(16, grid(4));
+  meshes.emplace_back(6, octahedron());
+  meshes.emplace_back(42, cone);
+  int agreed_true = 0, agreed_false = 0;
+  Rng rng(11);
+  for (HalfedgeMesh& m : meshes)
+    for (int round = 0; round < 60; ++round) {
+      for (Index h = 0; h < m.halfedges_size(); ++h) {
+        const bool expected = by_definition(m, h);
+        ASSERT_EQ(m.is_flip_ok(h), expected) << "half-edge " << h << " round " << round;
+        (expected ? agreed_true : agreed_false) += 1;
+      }
+      const Index h = static_cast<Index>(rng.below(m.halfedges_size()));
+      if (m.is_flip_ok(h)) m.flip(h);
+    }
+  EXPECT_GT(agreed_true, 1000);
+  EXPECT_GT(agreed_false, 1000);
+}
+
 TEST(HalfedgeMesh, SplitsFacesAndEdges) {
   HalfedgeMesh m(16, grid(4));
   const Index v = m.add_vertex();
