@@ -207,15 +207,18 @@ double density_power(double d, double exponent) { return exponent == 2.0 ? d * d
 
 // ∫ s w(s) ds / ∫ w(s) ds over [lo, hi] with w = d^exponent, d linear on each backbone edge:
 // two-point Gauss–Legendre on each piece between backbone vertices.
-double FeatureRelaxer::line_centroid(const Mover& m, double lo, double hi, double exponent) const {
+double FeatureRelaxer::line_centroid(const Mover& m, double lo, double hi, double exponent,
+                                     std::vector<double>& cuts) const {
   if (constant_density_ || exponent == 0.0) return 0.5 * (lo + hi);
   const Line& line = lines_[m.backbone];
-  std::vector<double> cuts{lo};
+  cuts.assign(1, lo);
   const int wraps = line.closed ? 1 : 0;
   for (int w = -wraps; w <= wraps; ++w) {
+    // x + offset never decreases along the ascending lengths: those in (lo, hi) are one run.
     const double offset = w * line.total;
-    for (double x : line.length)
-      if (x + offset > lo && x + offset < hi) cuts.push_back(x + offset);
+    auto x = std::partition_point(line.length.begin(), line.length.end(),
+                                  [&](double l) { return !(l + offset > lo); });
+    for (; x != line.length.end() && *x + offset < hi; ++x) cuts.push_back(*x + offset);
   }
   cuts.push_back(hi);
   std::sort(cuts.begin(), cuts.end());
@@ -282,10 +285,15 @@ bool FeatureRelaxer::step_one(EvolvingMesh& e, const FeatureStepOptions& options
   // A barrier kink between v and a neighbour ends v's cell there (a free end).
   bool at_kink = false;
   const Line& own_line = lines_[mv.backbone];
-  for (double x : own_line.kinks) {
-    const int wraps = own_line.closed ? 1 : 0;
-    for (int k = -wraps; k <= wraps; ++k) {
-      const double y = x + k * own_line.total;
+  const int wraps = own_line.closed ? 1 : 0;
+  for (int k = -wraps; k <= wraps; ++k) {
+    // Only kinks strictly between the neighbours matter (mv.s lies between them too): one run
+    // of the ascending kinks, found by bisection rather than a scan of them all.
+    const double offset = k * own_line.total;
+    auto x = std::partition_point(own_line.kinks.begin(), own_line.kinks.end(),
+                                  [&](double kink) { return !(kink + offset > s_before); });
+    for (; x != own_line.kinks.end() && *x + offset < s_after; ++x) {
+      const double y = *x + offset;
       if (y == mv.s) return false;  // a sample on the tip stays there
       if (y > s_before && y < mv.s && y > lo) {
         lo = y;
@@ -299,7 +307,7 @@ bool FeatureRelaxer::step_one(EvolvingMesh& e, const FeatureStepOptions& options
   }
   double target = mv.s;
   if (at_kink) {
-    target = mv.s + options.line_omega * (line_centroid(mv, lo, hi, line_exponent) - mv.s);
+    target = mv.s + options.line_omega * (line_centroid(mv, lo, hi, line_exponent, w.cuts) - mv.s);
     // Never onto the kink itself.
     const double margin = 1e-3 * (hi - lo);
     target = std::clamp(target, lo + margin, hi - margin);
@@ -308,7 +316,7 @@ bool FeatureRelaxer::step_one(EvolvingMesh& e, const FeatureStepOptions& options
     if (!surface_shift(e, mv, options.density_exponent, shift, w)) return false;
     target = mv.s + options.omega * shift;
   } else {
-    target = mv.s + options.line_omega * (line_centroid(mv, lo, hi, line_exponent) - mv.s);
+    target = mv.s + options.line_omega * (line_centroid(mv, lo, hi, line_exponent, w.cuts) - mv.s);
   }
   target = std::clamp(target, lo, hi);
   if (target == mv.s) return false;

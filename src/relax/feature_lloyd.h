@@ -96,9 +96,11 @@ class FeatureRelaxer {
   [[nodiscard]] double neighbour_position(const Mover& m, bool before) const;
   [[nodiscard]] SurfacePoint point_at(std::uint32_t backbone, double s) const;
   [[nodiscard]] double density_at(std::uint32_t backbone, double s) const;
-  [[nodiscard]] double line_centroid(const Mover& m, double lo, double hi, double exponent) const;
-  // Per-thread scratch of the surface step.
+  [[nodiscard]] double line_centroid(const Mover& m, double lo, double hi, double exponent,
+                                     std::vector<double>& cuts) const;
+  // Per-thread scratch of the surface step (and of line_centroid).
   struct alignas(64) Scratch {
+    std::vector<double> cuts;
     std::vector<Vec3> ring_positions;
     std::vector<double> rho_ring;
     std::vector<Index> ring;
