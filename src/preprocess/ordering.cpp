@@ -44,7 +44,8 @@ std::pair<std::vector<Index>, std::vector<Index>> locality_orders(const Referenc
 
   // meshoptimizer keeps each triangle's vertex cycle; recover which input face each output
   // triangle is by matching its rotation-normalised triple among the input faces that start at
-  // the same (smallest) vertex: a bucket of a few faces per vertex, filled by a counting sort.
+  // the same (smallest) vertex: a bucket per vertex, filled by a counting sort and sorted by
+  // triple (then face), so that a lookup is a bisection even in the bucket of a fan's apex.
   auto normalise = [](unsigned a, unsigned b, unsigned c) -> std::array<unsigned, 3> {
     if (a <= b && a <= c) return {a, b, c};
     if (b <= a && b <= c) return {b, c, a};
@@ -62,18 +63,23 @@ std::pair<std::vector<Index>, std::vector<Index>> locality_orders(const Referenc
     std::vector<std::size_t> fill(bucket.begin(), bucket.end() - 1);
     for (std::size_t f = 0; f < nf; ++f) faces_by_vertex[fill[keys[f][0]]++] = static_cast<Index>(f);
   }
+  const auto by_key = [&](Index a, Index b) { return keys[a] < keys[b] || (keys[a] == keys[b] && a < b); };
+  for (std::size_t v = 0; v < nv; ++v)
+    if (bucket[v + 1] - bucket[v] > 1)
+      std::sort(faces_by_vertex.begin() + static_cast<std::ptrdiff_t>(bucket[v]),
+                faces_by_vertex.begin() + static_cast<std::ptrdiff_t>(bucket[v + 1]), by_key);
   std::vector<std::uint8_t> taken(nf, 0);
   std::vector<Index> face_order(nf);
   for (std::size_t k = 0; k < nf; ++k) {
     const auto key = normalise(optimized[3 * k], optimized[3 * k + 1], optimized[3 * k + 2]);
     // The first untaken input face with this triple (validated input has no duplicates).
-    std::size_t i = bucket[key[0]];
-    while (i < bucket[key[0] + std::size_t{1}] &&
-           (taken[faces_by_vertex[i]] || keys[faces_by_vertex[i]] != key))
-      ++i;
-    if (i == bucket[key[0] + std::size_t{1}])
+    const auto end = faces_by_vertex.begin() + static_cast<std::ptrdiff_t>(bucket[key[0] + std::size_t{1}]);
+    auto it = std::partition_point(faces_by_vertex.begin() + static_cast<std::ptrdiff_t>(bucket[key[0]]), end,
+                                   [&](Index g) { return keys[g] < key; });
+    while (it != end && keys[*it] == key && taken[*it]) ++it;
+    if (it == end || keys[*it] != key)
       throw std::logic_error("reorder_for_locality: the triangle order is not a permutation of the faces");
-    const Index f = faces_by_vertex[i];
+    const Index f = *it;
     taken[f] = 1;
     face_order[k] = f;
   }

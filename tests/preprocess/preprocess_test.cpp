@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <deque>
+#include <numbers>
 #include <set>
 
 #include "isoremesh/shapes.h"
@@ -65,17 +66,9 @@ TEST(Normals, PlanarPatchAndFaceSplitInvariance) {
   for (Index v : t) EXPECT_NEAR(norm(after.vertex_normals[v] - before.vertex_normals[v]), 0.0, 1e-12);
 }
 
-TEST(Ordering, PermutesConsistentlyAndImprovesLocality) {
-  TriangleMesh mesh = shapes::uv_torus(1.0, 0.4, 80, 40);
-  // Shuffle the faces so that the input order has poor locality.
-  Rng rng(3);
-  for (std::size_t i = mesh.faces.size() - 1; i > 0; --i)
-    std::swap(mesh.faces[i], mesh.faces[rng.below(i + 1)]);
-  ReferenceMesh r = ReferenceMesh::build(mesh);
-  const std::vector<Triangle> shuffled = r.faces;
-  reorder_for_locality(r, 24);
+// input_face / input_vertex are bijections and every face keeps its vertex cycle.
+void expect_faithful_permutation(const TriangleMesh& mesh, const ReferenceMesh& r) {
   ASSERT_EQ(r.num_faces(), mesh.faces.size());
-  // input_face / input_vertex are bijections and every face keeps its vertex cycle.
   std::set<Index> faces(r.input_face.begin(), r.input_face.end());
   std::set<Index> vertices(r.input_vertex.begin(), r.input_vertex.end());
   EXPECT_EQ(faces.size(), mesh.faces.size());
@@ -85,6 +78,18 @@ TEST(Ordering, PermutesConsistentlyAndImprovesLocality) {
     const Triangle& in = mesh.faces[r.input_face[f]];
     for (std::size_t i = 0; i < 3; ++i) EXPECT_EQ(r.input_vertex[r.faces[f][i]], in[i]);
   }
+}
+
+TEST(Ordering, PermutesConsistentlyAndImprovesLocality) {
+  TriangleMesh mesh = shapes::uv_torus(1.0, 0.4, 80, 40);
+  // Shuffle the faces so that the input order has poor locality.
+  Rng rng(3);
+  for (std::size_t i = mesh.faces.size() - 1; i > 0; --i)
+    std::swap(mesh.faces[i], mesh.faces[rng.below(i + 1)]);
+  ReferenceMesh r = ReferenceMesh::build(mesh);
+  const std::vector<Triangle> shuffled = r.faces;
+  reorder_for_locality(r, 24);
+  expect_faithful_permutation(mesh, r);
   // Adjacency stays symmetric after the permutation.
   for (Index fe = 0; fe < r.across.size(); ++fe) {
     ASSERT_NE(r.across[fe], kInvalidIndex);
@@ -98,6 +103,27 @@ TEST(Ordering, PermutesConsistentlyAndImprovesLocality) {
       if (v == next_new) ++next_new;
     }
   EXPECT_LT(fifo_miss_ratio(r.faces, 24), 0.8 * fifo_miss_ratio(shuffled, 24));
+}
+
+// Every face of a fan starts at its apex, vertex 0: the faces are matched back to the input within
+// one bucket of 6000 (by bisection), and the permutation stays faithful.
+TEST(Ordering, PermutesFansAroundTheSmallestVertex) {
+  constexpr Index kRim = 3000;
+  TriangleMesh cones;
+  cones.positions.push_back({0.0, 0.0, 0.3});
+  for (Index i = 0; i < kRim; ++i) {
+    const double a = 2.0 * std::numbers::pi * i / kRim;
+    cones.positions.push_back({std::cos(a), std::sin(a), 0.0});
+  }
+  cones.positions.push_back({0.0, 0.0, -0.3});
+  for (Index i = 0; i < kRim; ++i) {
+    const Index u = 1 + i, w = 1 + (i + 1) % kRim;
+    cones.faces.push_back({u, w, 0});  // not starting at the apex: matched after rotation
+    cones.faces.push_back({kRim + 1, w, u});
+  }
+  ReferenceMesh r = ReferenceMesh::build(cones);
+  reorder_for_locality(r, 24);
+  expect_faithful_permutation(cones, r);
 }
 
 TEST(Ordering, LocalityVertexOrderIsAPermutation) {
