@@ -22,7 +22,13 @@ constexpr double kMaxTurnCos2 = 0.25;
 // Error snap: after a candidate failed, those at least kFocusShare times as far as the first
 // failed one, or within kFocusReach of its edge lengths from a failed one, are still tried.
 constexpr double kFocusShare = 0.9;
-constexpr double kFocusReach = 2.0;  // cos² 60°: a snap may turn a triangle by less than this
+constexpr double kFocusReach = 2.0;
+// Moves whose error is measured per snap pass: at least this many, or this many per allowed snap.
+// On the shared meshes a pass measures at most 69; the rim of a cone fanned from one apex (16,384
+// input vertices on the rim, 2000 output vertices) made 8071 measurements, each gathering the
+// rim's vertices within a spoke.
+constexpr std::size_t kMinTriesPerPass = 256;
+constexpr std::size_t kTriesPerSnap = 8;  // cos² 60°: a snap may turn a triangle by less than this
 
 // The vertices of R off its boundary and feature lines that no triangle of the current mesh
 // covers within `ratio` times its mean edge length, farthest first (ties by index), each with
@@ -304,9 +310,10 @@ SnapStats snap_far_points(EvolvingMesh& e, const ReferenceMesh& r, const std::ve
   std::vector<Index> near, ring;
   std::vector<Vec3> ring_positions;
   ErrorProbe probe(r);
+  const std::size_t max_tries = std::max(kMinTriesPerPass, kTriesPerSnap * max_snaps);
 
   for (const FarPoint& c : candidates) {
-    if (stats.snapped >= max_snaps) break;
+    if (stats.snapped >= max_snaps || stats.tries >= max_tries) break;
     const Index i = c.vertex;
     const Vec3& p = r.positions[i];
     const bool covered = moved_grid.any_near(p, [&](std::uint32_t k) {

@@ -79,7 +79,8 @@ struct SnapStats {
 //! pin_far_points(); at most `max_snaps` are snapped, the farthest first (each snap costs some
 //! triangle quality, and only the largest errors matter for the Hausdorff distance). Once a
 //! candidate fails, only candidates at least 0.9 times as far as the first failed one or within
-//! two edge lengths of a failed one are tried. In order of decreasing
+//! two edge lengths of a failed one are tried, and the pass ends after max(256, 8·max_snaps)
+//! measured moves (tries). In order of decreasing
 //! distance, a candidate p not within h of a target of this pass gets the first of the (at most 6) nearest
 //! free vertices not yet snapped, among the nearest triangle's vertices and their neighbours, such that
 //!  - its fan at p neither folds against R's normals nor has an angle below `min_angle_deg`, and

@@ -116,6 +116,42 @@ TEST(ErrorSnap, MovesVerticesOntoFarInputVerticesWithinTheGuards) {
     }
 }
 
+// Two flat cones on one rim of 4096 vertices, each fanned from its apex: the rim is a crease that
+// the coarse mesh cuts, so thousands of rim vertices are nearly equally far, and every measured
+// move gathers the rim's vertices within a spoke. A pass measures at most max(256, 8 * max_snaps)
+// moves (a few more if the last candidate tries several vertices). A settle that refuses every
+// move keeps the snaps from ending the pass first.
+TEST(ErrorSnap, APassMeasuresABoundedNumberOfMoves) {
+  constexpr Index kRim = 4096;
+  TriangleMesh cones;
+  cones.positions.push_back({0.0, 0.0, 0.3});
+  for (Index i = 0; i < kRim; ++i) {
+    const double a = 2.0 * std::numbers::pi * i / kRim;
+    cones.positions.push_back({std::cos(a), std::sin(a), 0.0});
+  }
+  cones.positions.push_back({0.0, 0.0, -0.3});
+  for (Index i = 0; i < kRim; ++i) {
+    const Index u = 1 + i, w = 1 + (i + 1) % kRim;
+    cones.faces.push_back({0, u, w});
+    cones.faces.push_back({kRim + 1, w, u});
+  }
+  Scene s{preprocess(cones, {}, "double cone"), {}};
+  s.mesh = test::relaxed_mesh(s.reference, 400);
+  std::vector<std::uint8_t> snapped(s.mesh.mesh.vertices_size(), 0);
+  relaxation::WorkerPool pool(1);
+  const auto refuse = [&](Index v, const SurfacePoint& old_ref, const Vec3& old_position) {
+    s.mesh.refs[v] = old_ref;
+    s.mesh.positions[v] = old_position;
+    return false;
+  };
+  const relaxation::SnapStats stats = relaxation::snap_far_points(
+      s.mesh, s.reference, all_free(s.mesh), snapped, kRatio, 10, kAngle, kGain, refuse, pool);
+  EXPECT_GT(stats.candidates, 2000u);  // far more candidates than the pass may measure
+  EXPECT_GE(stats.tries, 256u);
+  EXPECT_LE(stats.tries, 256u + 5u);
+  EXPECT_EQ(stats.undone, stats.tries);
+}
+
 TEST(ErrorSnap, RefusingSettleLeavesTheMeshUnchanged) {
   Scene s = relaxed_spiky_sphere();
   const EvolvingMesh before = s.mesh;
