@@ -55,7 +55,7 @@ isoremesh_stage(mesh PRIVATE_DEPS fmt::fmt)
 isoremesh_stage(shapes DEPS isoremesh_mesh PRIVATE_DEPS fmt::fmt)
 isoremesh_stage(io DEPS isoremesh_mesh PRIVATE_DEPS fmt::fmt)
 isoremesh_stage(metrics DEPS isoremesh_mesh PRIVATE_DEPS fmt::fmt TBB::tbb)
-isoremesh_stage(preprocess DEPS isoremesh_mesh PRIVATE_DEPS fmt::fmt meshoptimizer::meshoptimizer)
+isoremesh_stage(preprocess DEPS isoremesh_mesh PRIVATE_DEPS isoremesh_metrics fmt::fmt meshoptimizer::meshoptimizer)
 isoremesh_stage(resample DEPS isoremesh_mesh PRIVATE_DEPS fmt::fmt)
 isoremesh_stage(relax DEPS isoremesh_mesh PRIVATE_DEPS isoremesh_metrics fmt::fmt TBB::tbb Eigen3::Eigen)
 

@@ -3,9 +3,11 @@
 #include <fmt/core.h>
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <set>
 
 #include "isoremesh/errors.h"
+#include "isoremesh/features.h"
 #include "isoremesh/shapes.h"
 #include "preprocess/preprocess.h"
 
@@ -132,6 +134,38 @@ TEST(Features, UserEdgesAreValidated) {
   } catch (const InvalidInput& e) {
     EXPECT_NE(std::string(e.what()).find(fmt::format("(0, {})", far)), std::string::npos) << e.what();
   }
+}
+
+}  // namespace
+}  // namespace isoremesh
+
+namespace isoremesh {
+namespace {
+
+// feature_edge_distance against known answers: the farthest point of the `from` lines from the
+// nearest `to` line, sampled finely along each `from` edge.
+TEST(FeatureEdgeDistance, KnownAnswers) {
+  // `to`: the unit segment on the x axis in ten edges, and a far-off edge at x = 10.
+  TriangleMesh to;
+  for (int i = 0; i <= 10; ++i) to.positions.push_back({0.1 * i, 0.0, 0.0});
+  to.positions.push_back({10.0, 0.0, 0.0});
+  to.positions.push_back({10.0, 1.0, 0.0});
+  FeatureEdgeList to_edges;
+  for (Index i = 0; i < 10; ++i) to_edges.push_back({i, i + 1});
+  to_edges.push_back({11, 12});
+
+  TriangleMesh from;
+  from.positions = {{0.0, 0.5, 0.0}, {1.0, 0.5, 0.0}, {0.5, 0.0, 0.0}, {2.0, 0.0, 0.0}, {9.0, 0.5, 0.0}};
+  // Parallel at height 0.5: 0.5 everywhere.
+  EXPECT_NEAR(feature_edge_distance(from, {{0, 1}}, to, to_edges), 0.5, 1e-12);
+  // Along the axis past its end: 1.0 at (2, 0, 0).
+  EXPECT_NEAR(feature_edge_distance(from, {{2, 3}}, to, to_edges), 1.0, 1e-12);
+  // A point next to the far-off edge is measured to it (1.0 away), not to the unit segment.
+  EXPECT_NEAR(feature_edge_distance(from, {{4, 4}}, to, to_edges), 1.0, 1e-12);
+  // The worst over several edges; none against none is 0, some against none infinite.
+  EXPECT_NEAR(feature_edge_distance(from, {{0, 1}, {2, 3}}, to, to_edges), 1.0, 1e-12);
+  EXPECT_EQ(feature_edge_distance(from, {}, to, {}), 0.0);
+  EXPECT_EQ(feature_edge_distance(from, {{0, 1}}, to, {}), std::numeric_limits<double>::infinity());
 }
 
 }  // namespace
