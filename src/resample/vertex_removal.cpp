@@ -153,6 +153,41 @@ Vec3 star_normal(const EvolvingMesh& e, Index v) {
   return normalized(n);
 }
 
+// Spokes beyond which a vertex's star is first thinned by flips: the loop splitter's search is
+// cubic in the loop's length (more with lopsided splits), which the apex of a fan in a CAD or STL
+// mesh would make minutes of work, and its tables are quadratic.
+constexpr std::size_t kMaxSplitLoop = 64;
+
+// Flips spokes of v at convex corners of its link (seen along `normal`: both new triangles keep
+// the orientation) until v has at most kMaxSplitLoop spokes or no spoke can be flipped. Every
+// other spoke per sweep, so that no link vertex gathers a fan of new edges; O(valence) per sweep,
+// and each sweep nearly halves the valence.
+void thin_star(HalfedgeMesh& m, const std::vector<Vec3>& positions, Index v, const Vec3& normal) {
+  std::vector<Index> spokes;
+  for (;;) {
+    spokes.clear();
+    m.for_each_outgoing(v, [&](Index h) { spokes.push_back(h); });
+    std::size_t valence = spokes.size();
+    if (valence <= kMaxSplitLoop) return;
+    bool flipped = false;
+    for (std::size_t k = 0; k < spokes.size() && valence > kMaxSplitLoop; ++k) {
+      const Index h = spokes[k];
+      if (m.is_boundary_edge(h) || m.is_feature_edge(h) || !m.is_flip_ok(h)) continue;
+      const Vec3& a = positions[m.from_vertex(h)];
+      const Vec3& b = positions[m.to_vertex(h)];
+      const Vec3& c = positions[m.to_vertex(m.next(h))];
+      const Vec3& d = positions[m.to_vertex(m.next(HalfedgeMesh::opposite(h)))];
+      // The flip turns faces (a, b, c) and (b, a, d) into (c, d, b) and (d, c, a).
+      if (!(dot(cross(d - c, b - c), normal) > 0.0 && dot(cross(c - d, a - d), normal) > 0.0)) continue;
+      m.flip(h);
+      --valence;
+      flipped = true;
+      ++k;  // not the next spoke: its corner just changed
+    }
+    if (!flipped) return;
+  }
+}
+
 // The reference vertex an old vertex stands on (its identity ref has one coordinate 1).
 Index reference_vertex(const ReferenceMesh& r, const SurfacePoint& p) {
   for (std::size_t i = 0; i < 3; ++i)
@@ -165,6 +200,10 @@ Index reference_vertex(const ReferenceMesh& r, const SurfacePoint& p) {
 bool remove_vertex(EvolvingMesh& e, Index v, const Vec3& normal) {
   HalfedgeMesh& m = e.mesh;
   if (m.is_deleted_vertex(v) || m.is_isolated(v)) return false;
+  if (m.valence(v) > kMaxSplitLoop) {
+    const Vec3 n = squared_norm(normal) > 0.0 ? normal : star_normal(e, v);
+    if (squared_norm(n) > 0.0) thin_star(m, e.positions, v, n);
+  }
   const bool boundary = m.is_boundary_vertex(v);
   // The link in HalfedgeMesh::link's order, with the spoke v -> loop[k] of each. Per-thread
   // buffers: this runs once per old vertex.
