@@ -99,13 +99,17 @@ FeatureGradingStats grade_density_at_features(ReferenceMesh& r, const FeatureGra
         // spans it, up to the kinks beyond).
         double lo = bb.closed ? 0.5 * line.total() : s,
                hi = bb.closed ? 0.5 * line.total() : line.total() - s;
-        for (double x : barriers) {
-          for (double shift : {-line.total(), 0.0, line.total()}) {
-            if (!bb.closed && shift != 0.0) continue;
-            const double d = x + shift - s;
-            if (d > 0.0) hi = std::min(hi, d);
-            if (d < 0.0) lo = std::min(lo, -d);
-          }
+        // d = x + shift − s never decreases along the ascending barriers: the nearest one ahead
+        // and behind are found by bisection (a scan of all kinks per vertex was quadratic on
+        // lines with many kinks).
+        for (double shift : {-line.total(), 0.0, line.total()}) {
+          if (!bb.closed && shift != 0.0) continue;
+          const auto ahead = std::partition_point(barriers.begin(), barriers.end(),
+                                                  [&](double x) { return !(x + shift - s > 0.0); });
+          if (ahead != barriers.end()) hi = std::min(hi, *ahead + shift - s);
+          const auto behind = std::partition_point(barriers.begin(), barriers.end(),
+                                                   [&](double x) { return x + shift - s < 0.0; });
+          if (behind != barriers.begin()) lo = std::min(lo, -(*(behind - 1) + shift - s));
         }
         auto chord_error = [&](double w) {
           auto wrap = [&](double x) {
