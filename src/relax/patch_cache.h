@@ -95,21 +95,18 @@ class PatchCache {
     if (face >= by_face_.size() || groups.size() > kMaxGroups) return nullptr;
     std::array<GroupHit, kMaxGroups> hits{};
     for (const Entry& entry : by_face_[face]) {
+      const std::shared_ptr<const CachedPatch>& patch = slots_[entry.slot];
       bool covered = true;
       for (std::size_t g = 0; g < groups.size() && covered; ++g) {
         hits[g] = GroupHit{};
+        // The patch's own face list (a bisection), not the other patches on the group's faces.
         for (std::size_t m = 0; m < groups[g].size() && hits[g].local == kInvalidIndex; ++m) {
-          if (groups[g][m] >= by_face_.size()) continue;
-          for (const Entry& other : by_face_[groups[g][m]]) {
-            if (other.slot != entry.slot) continue;
-            hits[g] = GroupHit{other.local, m};
-            break;
-          }
+          const Index local = patch->local_face(groups[g][m]);
+          if (local != kInvalidIndex) hits[g] = GroupHit{local, m};
         }
         covered = hits[g].local != kInvalidIndex;
       }
       if (!covered) continue;
-      const std::shared_ptr<const CachedPatch>& patch = slots_[entry.slot];
       if (!accept(*patch, entry.local, std::span<const GroupHit>(hits.data(), groups.size()))) continue;
       patch->last_access_.store(tick(), std::memory_order_relaxed);
       return patch;
