@@ -10,6 +10,7 @@
 
 #include "isoremesh/shapes.h"
 #include "mesh/rng.h"
+#include "support/double_cone.h"
 
 namespace isoremesh {
 namespace {
@@ -105,22 +106,10 @@ TEST(Ordering, PermutesConsistentlyAndImprovesLocality) {
   EXPECT_LT(fifo_miss_ratio(r.faces, 24), 0.8 * fifo_miss_ratio(shuffled, 24));
 }
 
-// Every face of a fan starts at its apex, vertex 0: the faces are matched back to the input within
-// one bucket of 6000 (by bisection), and the permutation stays faithful.
+// Vertex 0, the apex of the first fan, is the smallest vertex of its 3000 faces: they are matched
+// back to the input within one bucket of 3000 (by bisection), and the permutation stays faithful.
 TEST(Ordering, PermutesFansAroundTheSmallestVertex) {
-  constexpr Index kRim = 3000;
-  TriangleMesh cones;
-  cones.positions.push_back({0.0, 0.0, 0.3});
-  for (Index i = 0; i < kRim; ++i) {
-    const double a = 2.0 * std::numbers::pi * i / kRim;
-    cones.positions.push_back({std::cos(a), std::sin(a), 0.0});
-  }
-  cones.positions.push_back({0.0, 0.0, -0.3});
-  for (Index i = 0; i < kRim; ++i) {
-    const Index u = 1 + i, w = 1 + (i + 1) % kRim;
-    cones.faces.push_back({u, w, 0});  // not starting at the apex: matched after rotation
-    cones.faces.push_back({kRim + 1, w, u});
-  }
+  const TriangleMesh cones = test::fanned_double_cone(3000);
   ReferenceMesh r = ReferenceMesh::build(cones);
   reorder_for_locality(r, 24);
   expect_faithful_permutation(cones, r);

@@ -19,6 +19,7 @@
 #include "relax/triangle_guards.h"
 #include "relax/worker_pool.h"
 #include "resample/resample.h"
+#include "support/double_cone.h"
 #include "support/spiky_sphere.h"
 
 namespace isoremesh {
@@ -122,20 +123,7 @@ TEST(ErrorSnap, MovesVerticesOntoFarInputVerticesWithinTheGuards) {
 // moves (a few more if the last candidate tries several vertices). A settle that refuses every
 // move keeps the snaps from ending the pass first.
 TEST(ErrorSnap, APassMeasuresABoundedNumberOfMoves) {
-  constexpr Index kRim = 4096;
-  TriangleMesh cones;
-  cones.positions.push_back({0.0, 0.0, 0.3});
-  for (Index i = 0; i < kRim; ++i) {
-    const double a = 2.0 * std::numbers::pi * i / kRim;
-    cones.positions.push_back({std::cos(a), std::sin(a), 0.0});
-  }
-  cones.positions.push_back({0.0, 0.0, -0.3});
-  for (Index i = 0; i < kRim; ++i) {
-    const Index u = 1 + i, w = 1 + (i + 1) % kRim;
-    cones.faces.push_back({0, u, w});
-    cones.faces.push_back({kRim + 1, w, u});
-  }
-  Scene s{preprocess(cones, {}, "double cone"), {}};
+  Scene s{preprocess(test::fanned_double_cone(4096), {}, "double cone"), {}};
   s.mesh = test::relaxed_mesh(s.reference, 400);
   std::vector<std::uint8_t> snapped(s.mesh.mesh.vertices_size(), 0);
   relaxation::WorkerPool pool(1);
