@@ -1,9 +1,7 @@
 // The public face of feature extraction (include/isoremesh/features.h) and the feature-edge
 // distance used to check that a remesh keeps the input's feature lines.
 #include <algorithm>
-#include <cmath>
 #include <limits>
-#include <numeric>
 
 #include "isoremesh/features.h"
 #include "isoremesh/metrics.h"

@@ -24,7 +24,7 @@ class BallGrid {
   //! makes every ball a large one (a plain scan).
   explicit BallGrid(double cell) : inverse_cell_(cell > 0.0 && std::isfinite(cell) ? 1.0 / cell : 0.0) {}
 
-  //! Adds ball number `id` (the caller's index of it, passed back by for_each_near).
+  //! Adds ball number `id` (the caller's index of it, passed back by any_near).
   void insert(const Vec3& centre, double reach, std::uint32_t id) {
     // Padded, so that rounding in the caller's distance test or in the bounds below can never
     // leave out a cell that a point within `reach` falls in.

@@ -17,8 +17,8 @@ namespace isoremesh::relaxation {
 namespace {
 
 constexpr std::size_t kChunk = 1024;
-constexpr std::size_t kMaxTries = 6;  // nearest free vertices tried per candidate
-constexpr double kMaxTurnCos2 = 0.25;
+constexpr std::size_t kMaxTries = 6;   // nearest free vertices tried per candidate
+constexpr double kMaxTurnCos2 = 0.25;  // cos² 60°: a snap may turn a triangle by less than this
 // Error snap: after a candidate failed, those at least kFocusShare times as far as the first
 // failed one, or within kFocusReach of its edge lengths from a failed one, are still tried.
 constexpr double kFocusShare = 0.9;
@@ -28,7 +28,7 @@ constexpr double kFocusReach = 2.0;
 // input vertices on the rim, 2000 output vertices) made 8071 measurements, each gathering the
 // rim's vertices within a spoke.
 constexpr std::size_t kMinTriesPerPass = 256;
-constexpr std::size_t kTriesPerSnap = 8;  // cos² 60°: a snap may turn a triangle by less than this
+constexpr std::size_t kTriesPerSnap = 8;
 
 // The vertices of R off its boundary and feature lines that no triangle of the current mesh
 // covers within `ratio` times its mean edge length, farthest first (ties by index), each with
