@@ -64,12 +64,14 @@ def log(message: str) -> None:
     print(message, file=sys.stderr, flush=True)
 
 
-def measure(measurer: Path, command: list, log_path: Path) -> Run:
-    """Runs command under bench_driver_measure; its stdout and stderr go to log_path."""
+def measure(measurer: Path, command: list, log_path: Path, cpu: Optional[int] = None) -> Run:
+    """Runs command under bench_driver_measure, on CPU `cpu` only when given; its stdout and stderr go to
+    log_path."""
     result = log_path.with_suffix(".measure")
+    pin = (lambda: os.sched_setaffinity(0, {cpu})) if cpu is not None else None
     with open(log_path, "w") as out:
         subprocess.run([str(measurer), str(result), *map(str, command)], stdout=out, stderr=subprocess.STDOUT,
-                       check=True)
+                       check=True, preexec_fn=pin)
     wall, peak, code = result.read_text().split()
     return Run(float(wall), int(peak), int(code))
 
@@ -133,6 +135,15 @@ def cgal_calibrate(cgal: Path, case: Case, mesh: Path, work: Path, iterations: i
     return j
 
 
+def per_core_cpus(mode: str, case: Case) -> list:
+    """The CPUs to pin extra one-thread runs to: the first two this process may use, for the small cases
+    (mode "small"), every case ("all") or none ("none"), and none where CPUs cannot be pinned."""
+    if mode == "none" or (mode == "small" and case.large) or not hasattr(os, "sched_getaffinity"):
+        return []
+    cpus = sorted(os.sched_getaffinity(0))
+    return cpus[:2] if len(cpus) >= 2 else []
+
+
 def run_case(case: Case, args, tools: dict, meshes: Path, out: Path) -> dict:
     mesh = meshes / case.file
     entry = {"case": case.name, "file": case.file, "vertices": case.vertices, "features": case.features_deg}
@@ -151,26 +162,32 @@ def run_case(case: Case, args, tools: dict, meshes: Path, out: Path) -> dict:
         if calibration:
             entry["cgal_calibration"] = {k: calibration[k] for k in ("result", "calibration")}
 
-    iso_runs = {t: [] for t in THREADS}
+    # Configurations: (name, threads, CPU or None). The one-thread runs pinned to each CPU show how fast
+    # each core is on its own (on a VM the two can differ, and by how much changes over minutes).
+    configs = [(f"t{t}", t, None) for t in reversed(THREADS)]
+    cpus = per_core_cpus(args.per_core, case)
+    configs += [(f"t1_cpu{c}", 1, c) for c in cpus]
+    iso_runs = {name: [] for name, _, _ in configs}
     cgal_runs = []
     for r in range(args.runs):
         # Interleaved, so that a noisy spell on the shared machine hits every configuration alike.
-        for t in reversed(THREADS):
-            output = work / f"isoremesh_t{t}.ply"
-            report = work / f"isoremesh_t{t}.json"
+        for name, t, cpu in configs:
+            output = work / f"isoremesh_{name}.ply"
+            report = work / f"isoremesh_{name}.json"
             command = [tools["isoremesh"], "remesh", mesh, output, "-n", case.vertices, "--threads", t, "-q",
                        "--report", report]
             if case.features_deg is not None:
                 command += ["--features", case.features_deg]
-            run = measure(tools["measure"], command, work / f"isoremesh_t{t}.log")
+            run = measure(tools["measure"], command, work / f"isoremesh_{name}.log", cpu)
             if run.code == 0:
                 j = json.loads(report.read_text())
                 entry["input_vertices"] = j.get("input", {}).get("vertices", "-")
                 run.timings = j.get("timings_seconds", {})
                 run.phases = j.get("relax", {}).get("phases_seconds", {})
                 run.digest = sha256(output)
-            iso_runs[t].append(run)
-            log(f"  run {r + 1}/{args.runs} isoremesh --threads {t}: {run.wall:.2f} s, "
+            iso_runs[name].append(run)
+            where = f" on CPU {cpu}" if cpu is not None else ""
+            log(f"  run {r + 1}/{args.runs} isoremesh --threads {t}{where}: {run.wall:.2f} s, "
                 f"{run.peak_kib / 1024:.1f} MiB" + ("" if run.code == 0 else f", FAILED (exit {run.code})"))
         if calibration:
             length = repr(calibration["result"]["edge_length"])
@@ -183,10 +200,10 @@ def run_case(case: Case, args, tools: dict, meshes: Path, out: Path) -> dict:
             log(f"  run {r + 1}/{args.runs} CGAL: {run.wall:.2f} s, {run.peak_kib / 1024:.1f} MiB"
                 + ("" if run.code == 0 else f", FAILED (exit {run.code})"))
 
-    for t in THREADS:
-        ok = [x for x in iso_runs[t] if x.code == 0]
-        entry[f"isoremesh_t{t}"] = {
-            "runs": len(iso_runs[t]), "failed": len(iso_runs[t]) - len(ok),
+    for name in iso_runs:
+        ok = [x for x in iso_runs[name] if x.code == 0]
+        entry[f"isoremesh_{name}"] = {
+            "runs": len(iso_runs[name]), "failed": len(iso_runs[name]) - len(ok),
             "wall": median(x.wall for x in ok), "peak_kib": median(x.peak_kib for x in ok),
             "relax": median(relax_seconds(x.timings) for x in ok),
             "stages_total": median(x.timings.get("total") for x in ok),
@@ -194,12 +211,13 @@ def run_case(case: Case, args, tools: dict, meshes: Path, out: Path) -> dict:
                        for k in dict.fromkeys(k for x in ok for k in x.timings) if k != "total"},
             "relax_phases": {k: median(x.phases.get(k) for x in ok)
                              for k in dict.fromkeys(k for x in ok for k in x.phases)},
-            "walls": [x.wall for x in iso_runs[t]]}
-    digests = {x.digest for t in THREADS for x in iso_runs[t] if x.code == 0}
-    all_ok = all(x.code == 0 for t in THREADS for x in iso_runs[t])
+            "walls": [x.wall for x in iso_runs[name]]}
+    entry["pinned_cpus"] = cpus
+    digests = {x.digest for runs in iso_runs.values() for x in runs if x.code == 0}
+    all_ok = all(x.code == 0 for runs in iso_runs.values() for x in runs)
     entry["identical_outputs"] = all_ok and len(digests) == 1
     final = work / f"isoremesh_t{THREADS[-1]}.ply"
-    if iso_runs[THREADS[-1]] and iso_runs[THREADS[-1]][-1].code == 0:
+    if iso_runs[f"t{THREADS[-1]}"] and iso_runs[f"t{THREADS[-1]}"][-1].code == 0:
         log("  quality of the isoremesh output (isoremesh stats --ref)")
         entry["isoremesh_quality"] = quality(tools["isoremesh"], final, mesh, work / "stats_isoremesh.log")
     if cgal_runs:
@@ -285,6 +303,25 @@ def markdown(entries: list, meta: dict) -> str:
         parts += ["### isoremesh relaxation phases (s, 1 thread / 2 threads, from `--report`)", "",
                   table(["case"] + RELAX_PHASES, rows, ["---"] + ["---:"] * len(RELAX_PHASES)), ""]
 
+    rows = []
+    for e in entries:
+        cpus = e.get("pinned_cpus") or []
+        if "skipped" in e or len(cpus) < 2:
+            continue
+        t2 = e["isoremesh_t2"]["relax"]
+        pinned = [e[f"isoremesh_t1_cpu{c}"]["relax"] for c in cpus]
+        mean = statistics.mean(pinned) if None not in pinned else None
+        rows.append([e["case"], fmt(e["isoremesh_t1"]["relax"], ".3f")] + [fmt(x, ".3f") for x in pinned]
+                    + [fmt(t2, ".3f"), ratio(e["isoremesh_t1"]["relax"], t2) + "×"]
+                    + [ratio(x, t2) + "×" for x in pinned] + [ratio(mean, t2) + "×"])
+    if rows:
+        c0, c1 = next(e["pinned_cpus"] for e in entries if len(e.get("pinned_cpus") or []) >= 2)
+        parts += ["### Relaxation on each core (s, from `--report`; one thread unpinned, then pinned to one CPU "
+                  "with sched_setaffinity; speed-up = 1 thread / 2 threads)", "",
+                  table(["case", "1 thr", f"1 thr CPU {c0}", f"1 thr CPU {c1}", "2 thr", "speed-up",
+                         f"over CPU {c0}", f"over CPU {c1}", "over their mean"], rows,
+                        ["---"] + ["---:"] * 8), ""]
+
     if meta["cgal_available"]:
         header = ["case", "N reached", "edge length", "wall (s)", "peak RSS (MiB)", "Avg∠", "Min∠",
                   "Hausdorff (‰ diag)", "time ×", "memory ×", "Avg∠ ×", "Min∠ ×", "Hausdorff ×"]
@@ -363,6 +400,9 @@ def main() -> int:
     parser.add_argument("--no-cgal", action="store_true", help="do not run the CGAL reference")
     parser.add_argument("--cgal-iterations", type=int, default=10, help="CGAL remeshing iterations (default 10)")
     parser.add_argument("--io", action="store_true", help="also run the I/O benchmark (bench_io_bench)")
+    parser.add_argument("--per-core", choices=["small", "all", "none"], default="small",
+                        help="also run one thread pinned to each of two CPUs: for the small cases (default), "
+                             "all cases, or none")
     parser.add_argument("--no-build", action="store_true", help=argparse.SUPPRESS)  # handled by run.sh
     args = parser.parse_args()
     if args.runs < 1:
@@ -420,7 +460,7 @@ def main() -> int:
     (out / "bench.json").write_text(json.dumps({"meta": meta, "cases": entries}, indent=2) + "\n")
     print(text)
     log(f"bench: tables in {out / 'bench.md'}, raw figures in {out / 'bench.json'}")
-    failed = any(e.get("isoremesh_t1", {}).get("failed") or e.get("isoremesh_t2", {}).get("failed")
+    failed = any(any(v.get("failed") for k, v in e.items() if k.startswith("isoremesh_t"))
                  or ("skipped" not in e and not e.get("identical_outputs")) for e in entries)
     return 1 if failed else 0
 

@@ -3,8 +3,10 @@
 # bench/driver.py, which prints Markdown tables (also written to BUILD/bench/bench.md).
 #
 #   bash bench/run.sh [--quick] [--runs 5] [--build build/release] [--cases horse,fandisk] [--no-cgal] [--io]
+#                     [--per-core small|all|none]
 #
-# --quick skips the 1.25M-vertex case; --no-build uses the binaries as they are. The CGAL reference is
+# --quick skips the 1.25M-vertex case; --no-build uses the binaries as they are; --per-core chooses the
+# cases that also run with one thread pinned to each of two CPUs (default: the small ones). The CGAL reference is
 # built when CGAL is installed (scripts/install-bench-deps.sh); without it the CGAL table is left out.
 # Every other option goes to bench/driver.py (python3 bench/driver.py --help).
 set -euo pipefail
