@@ -68,12 +68,20 @@ bool pin_pass(int it, int total) {
 
 enum class Outcome : std::uint8_t { fixed, moved, skipped, stationary, folded };
 
+// A Lloyd move, made and not yet stored (see batch_moves in relax()).
+struct Move {
+  Index v;
+  SurfacePoint ref;
+  Vec3 position;
+};
+
 // Per thread, and written all the time (every push_back moves a vector's end): on cache lines of
 // its own, so that the threads' workspaces do not share one (false sharing).
 // The ring arrays only grow (to the largest valence seen); the first n entries are the ring of
 // the last gather().
 struct alignas(64) Workspace {
   std::size_t n = 0;
+  std::vector<Move> moves;  // of the current chunk, when batched
   std::vector<Index> ring;
   std::vector<Vec3> ring_positions;
   std::vector<Vec3> ring_normals;  // normal of the reference face under each neighbour
@@ -825,43 +833,28 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
   // patches.
   const std::size_t wave_vertices = relocator->publish_interval();
   const std::size_t wave_chunks = wave_vertices > 0 ? std::max<std::size_t>(1, wave_vertices / kChunk) : 0;
-  auto run_waves = [&](std::size_t chunks, const auto& body, const auto& finish) {
+  auto run_waves = [&](std::size_t chunks, const auto& body) {
     if (wave_chunks == 0) {
-      pool.run(chunks, body, finish);
+      pool.run(chunks, body);
       return;
     }
     for (std::size_t first = 0; first < chunks; first += wave_chunks) {
-      pool.run(
-          std::min(wave_chunks, chunks - first), [&](std::size_t c, int thread) { body(first + c, thread); },
-          finish);
+      pool.run(std::min(wave_chunks, chunks - first),
+               [&](std::size_t c, int thread) { body(first + c, thread); });
       relocator->publish();
     }
   };
-  const auto no_finish = [](int) {};
-  // With more than one thread, a thread stores the moves of a colour class when it has no more
-  // chunks of the class: while the others still work, each store would take a cache line with
-  // the positions of vertices they are reading (which cost 1-5% of the two-thread Lloyd phase).
-  // No vertex of a class reads another of it, so the result is the same.
-  struct Move {
-    Index v;
-    SurfacePoint ref;
-    Vec3 position;
-  };
-  struct alignas(64) Moves {
-    std::vector<Move> list;
-  };
-  const bool hold_moves = pool.size() > 1;
-  std::vector<Moves> held(static_cast<std::size_t>(pool.size()));
+
+  // With more than one thread, a chunk's moves are stored together at its end (no vertex of a
+  // class reads another of it, so the result is the same): stores between the steps, into cache
+  // lines that another thread has read, made the two-thread Lloyd phase 3-6% slower. With one
+  // thread the copy costs 1-2%.
+  const bool batch_moves = pool.size() > 1;
   auto store = [&](Index v, const SurfacePoint& ref, const Vec3& position) {
     mesh.refs[v] = ref;
     mesh.positions[v] = position;
     vertex_face_normals[v] = face_normal_of(ref);
     if (!constant_density) rho[v] = weight(ref);
-  };
-  const auto store_held = [&](int thread) {
-    std::vector<Move>& moves = held[static_cast<std::size_t>(thread)].list;
-    for (const Move& m : moves) store(m.v, m.ref, m.position);
-    moves.clear();
   };
 
   stats.seconds_setup = seconds_since(setup_start);
@@ -899,7 +892,7 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
       for (std::size_t k = 0; k < coloring->classes(); ++k) {
         const std::span<const Index> members = coloring->members(k);
         const std::size_t chunks = chunks_of(members.size());
-        const auto step_chunk = [&](std::size_t c, int thread) {
+        run_waves(chunks, [&](std::size_t c, int thread) {
           Workspace& w = workspaces[static_cast<std::size_t>(thread)];
           relocator->begin_batch();
           // Counted locally and stored once: neighbouring chunks' counters share cache lines.
@@ -916,19 +909,20 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
             const Outcome o = kernel.step(odt_step, v, mesh.refs.data(), mesh.positions.data(), w, p);
             cs.count(o, p);
             if (o != Outcome::moved) continue;
-            if (hold_moves) {
-              held[static_cast<std::size_t>(thread)].list.push_back({v, p.ref, p.position});
+            if (batch_moves) {
+              w.moves.push_back({v, p.ref, p.position});
             } else {
               store(v, p.ref, p.position);
             }
           }
+          for (const Move& m : w.moves) store(m.v, m.ref, m.position);
+          w.moves.clear();
           chunk_stats[first_chunk + c] = cs;
-        };
-        run_waves(chunks, step_chunk, store_held);
+        });
         first_chunk += chunks;
       }
     } else {
-      const auto jacobi_chunk = [&](std::size_t c, int thread) {
+      run_waves(chunks_of(nv), [&](std::size_t c, int thread) {
         Workspace& w = workspaces[static_cast<std::size_t>(thread)];
         relocator->begin_batch();
         const std::size_t end = std::min<std::size_t>(nv, (c + 1) * kChunk);
@@ -943,8 +937,7 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
           next_refs[v] = o == Outcome::moved ? p.ref : mesh.refs[v];
           next_positions[v] = o == Outcome::moved ? p.position : mesh.positions[v];
         }
-      };
-      run_waves(chunks_of(nv), jacobi_chunk, no_finish);
+      });
       undo_folding_moves(mesh, reference, pool, next_refs, next_positions, outcome, fold_scratch);
       chunk_stats.assign(chunks_of(nv), ChunkStats{});
       for (std::size_t c = 0; c < chunk_stats.size(); ++c) {

@@ -84,8 +84,6 @@ void WorkerPool::take_tasks(int thread) {
     ++returned;
     w = work_.load(std::memory_order_acquire);
   }
-  // The tasks this thread claimed keep the job open until they are added to done_ below.
-  if (returned > 0 && finish_ != nullptr) call_finish(thread);
   if (returned > 0 && done_.fetch_add(returned, std::memory_order_acq_rel) + returned == total)
     done_.notify_one();
 }
@@ -108,22 +106,10 @@ void WorkerPool::worker_loop(int thread) {
   }
 }
 
-void WorkerPool::call_finish(int thread) {
-  if (cancelled_.load(std::memory_order_relaxed)) return;
-  try {
-    finish_(context_, thread);
-  } catch (...) {
-    const std::lock_guard<std::mutex> lock(error_mutex_);
-    if (!error_) error_ = std::current_exception();
-    cancelled_.store(true, std::memory_order_relaxed);
-  }
-}
-
-void WorkerPool::run_erased(std::size_t tasks, TaskFn fn, FinishFn finish, const void* context) {
+void WorkerPool::run_erased(std::size_t tasks, TaskFn fn, const void* context) {
   if (tasks == 0) return;
   if (workers_.empty() || tasks == 1) {
     for (std::size_t k = 0; k < tasks; ++k) fn(context, k, 0);
-    if (finish != nullptr) finish(context, 0);
     return;
   }
   if (tasks > kFieldMask) {
@@ -132,26 +118,20 @@ void WorkerPool::run_erased(std::size_t tasks, TaskFn fn, FinishFn finish, const
       const std::size_t count = std::min<std::size_t>(kFieldMask, tasks - first);
       struct Offset {
         TaskFn fn;
-        FinishFn finish;
         const void* context;
         std::size_t first;
-      } offset{fn, finish, context, first};
+      } offset{fn, context, first};
       run_erased(
           count,
           [](const void* c, std::size_t k, int thread) {
             const auto* o = static_cast<const Offset*>(c);
             o->fn(o->context, o->first + k, thread);
           },
-          finish == nullptr ? FinishFn{nullptr} : FinishFn{[](const void* c, int thread) {
-            const auto* o = static_cast<const Offset*>(c);
-            o->finish(o->context, thread);
-          }},
           &offset);
     }
     return;
   }
   fn_ = fn;
-  finish_ = finish;
   context_ = context;
   error_ = nullptr;
   cancelled_.store(false, std::memory_order_relaxed);

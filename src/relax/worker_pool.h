@@ -40,42 +40,21 @@ class WorkerPool {
         [](const void* context, std::size_t k, int thread) {
           (*static_cast<const Body*>(context))(k, thread);
         },
-        nullptr, &body);
-  }
-
-  //! As run(tasks, body), and then finish(thread) on each thread that ran at least one of the
-  //! calls, after its last one and before run() returns (while the other threads may still be
-  //! running theirs): once per job, or per 2^24 − 1 tasks of a larger one. For work a thread
-  //! holds back until it has no more tasks, e.g. writes to cache lines that the other threads
-  //! read meanwhile. An exception in finish is handled as in body.
-  template <class Body, class Finish>
-  void run(std::size_t tasks, const Body& body, const Finish& finish) {
-    struct Context {
-      const Body* body;
-      const Finish* finish;
-    } context{&body, &finish};
-    run_erased(
-        tasks,
-        [](const void* c, std::size_t k, int thread) { (*static_cast<const Context*>(c)->body)(k, thread); },
-        [](const void* c, int thread) { (*static_cast<const Context*>(c)->finish)(thread); }, &context);
+        &body);
   }
 
  private:
   using TaskFn = void (*)(const void*, std::size_t, int);
-  using FinishFn = void (*)(const void*, int);
-  void run_erased(std::size_t tasks, TaskFn fn, FinishFn finish, const void* context);
+  void run_erased(std::size_t tasks, TaskFn fn, const void* context);
   void worker_loop(int thread);
   // Claims and runs tasks of the current job until it has none left.
   void take_tasks(int thread);
-  // Calls finish_ for this thread, as a task is called (an exception cancels the job).
-  void call_finish(int thread);
   void shut_down();
 
   std::vector<std::thread> workers_;
   // The current job; written by the caller before it publishes the job in work_, and read only
   // by a thread that has claimed one of its tasks (so the job cannot have ended meanwhile).
   TaskFn fn_ = nullptr;
-  FinishFn finish_ = nullptr;
   const void* context_ = nullptr;
   std::uint32_t tasks_ = 0;
   std::atomic<bool> cancelled_{false};

@@ -1,7 +1,6 @@
 // The relaxation's fork-join pool: every task runs exactly once per job for any thread count,
 // thread indices stay in range, jobs can follow each other without pause or after the workers
-// went to sleep, an exception in a task reaches the caller, and a job's per-thread finish runs
-// after that thread's tasks.
+// went to sleep, and an exception in a task reaches the caller.
 #include "relax/worker_pool.h"
 
 #include <gtest/gtest.h>
@@ -55,53 +54,6 @@ TEST(WorkerPool, ExceptionsReachTheCaller) {
                         }),
                std::runtime_error);
   // The pool is still usable afterwards.
-  std::vector<int> count(50, 0);
-  pool.run(count.size(), [&](std::size_t k, int) { ++count[k]; });
-  for (int c : count) EXPECT_EQ(c, 1);
-}
-
-// run(tasks, body, finish): finish runs once on each thread that ran tasks, after all of that
-// thread's tasks and before run() returns, and never on a thread that ran none.
-TEST(WorkerPool, FinishFollowsEachThreadsLastTask) {
-  for (int threads : {1, 2, 3}) {
-    WorkerPool pool(threads);
-    const auto size = static_cast<std::size_t>(pool.size());
-    for (std::size_t tasks : {1UL, 2UL, 5UL, 300UL}) {
-      for (int job = 0; job < 50; ++job) {
-        std::vector<int> ran(size, 0), finished(size, 0), ran_when_finished(size, -1);
-        std::vector<int> count(tasks, 0);
-        pool.run(
-            tasks,
-            [&](std::size_t k, int thread) {
-              ++count[k];
-              EXPECT_EQ(finished[static_cast<std::size_t>(thread)], 0) << "a task after its thread's finish";
-              ++ran[static_cast<std::size_t>(thread)];
-            },
-            [&](int thread) {
-              const auto t = static_cast<std::size_t>(thread);
-              ++finished[t];
-              ran_when_finished[t] = ran[t];
-            });
-        int total = 0;
-        for (std::size_t t = 0; t < size; ++t) {
-          total += ran[t];
-          EXPECT_EQ(finished[t], ran[t] > 0 ? 1 : 0) << "threads " << threads << " tasks " << tasks;
-          if (ran[t] > 0) {
-            EXPECT_EQ(ran_when_finished[t], ran[t]);
-          }
-        }
-        EXPECT_EQ(total, static_cast<int>(tasks));
-        for (int c : count) EXPECT_EQ(c, 1);
-      }
-    }
-  }
-}
-
-TEST(WorkerPool, ExceptionsInFinishReachTheCaller) {
-  WorkerPool pool(2);
-  EXPECT_THROW(pool.run(
-                   100, [](std::size_t, int) {}, [](int) { throw std::runtime_error("finish"); }),
-               std::runtime_error);
   std::vector<int> count(50, 0);
   pool.run(count.size(), [&](std::size_t k, int) { ++count[k]; });
   for (int c : count) EXPECT_EQ(c, 1);
