@@ -274,8 +274,8 @@ bool FeatureRelaxer::surface_shift(const EvolvingMesh& e, const Mover& m, double
   return std::isfinite(shift);
 }
 
-bool FeatureRelaxer::step_one(EvolvingMesh& e, const FeatureStepOptions& options, Mover& mv,
-                              Scratch& w) const {
+bool FeatureRelaxer::step_one(const EvolvingMesh& e, const FeatureStepOptions& options, const Mover& mv,
+                              Scratch& w, Move& move) const {
   const double line_exponent = 0.75 * options.density_exponent;
   const HalfedgeMesh& mesh = e.mesh;
   const double s_before = neighbour_position(mv, true);
@@ -344,10 +344,10 @@ bool FeatureRelaxer::step_one(EvolvingMesh& e, const FeatureStepOptions& options
   });
   if (refused) return false;
   const Line& line = lines_[mv.backbone];
-  mv.s = line.closed ? target - line.total * std::floor(target / line.total) : target;
-  if (line.closed && mv.s >= line.total) mv.s = 0.0;
-  e.refs[v] = p;
-  e.positions[v] = y;
+  move.s = line.closed ? target - line.total * std::floor(target / line.total) : target;
+  if (line.closed && move.s >= line.total) move.s = 0.0;
+  move.ref = p;
+  move.position = y;
   return true;
 }
 
@@ -402,8 +402,20 @@ void FeatureRelaxer::step(EvolvingMesh& e, const FeatureStepOptions& options, st
       const std::size_t end = std::min(count, (c + 1) * kChunk);
       for (std::size_t i = c * kChunk; i < end; ++i) {
         const std::size_t slot = order_[first + i];
-        moved_flag_[slot] = step_one(e, options, vertices_[slot], w) ? 1 : 0;
+        Move move;
+        move.slot = slot;
+        if (step_one(e, options, vertices_[slot], w, move)) w.moves.push_back(move);
       }
+      // Stored together at the chunk's end (no mover of a class reads another of it): stores
+      // between the steps, into cache lines that another thread has read, would stall them.
+      for (const Move& move : w.moves) {
+        Mover& mv = vertices_[move.slot];
+        mv.s = move.s;
+        e.refs[mv.vertex] = move.ref;
+        e.positions[mv.vertex] = move.position;
+        moved_flag_[move.slot] = 1;
+      }
+      w.moves.clear();
     };
     const std::size_t chunks = (count + kChunk - 1) / kChunk;
     if (pool) {

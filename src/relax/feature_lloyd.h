@@ -98,8 +98,16 @@ class FeatureRelaxer {
   [[nodiscard]] double density_at(std::uint32_t backbone, double s) const;
   [[nodiscard]] double line_centroid(const Mover& m, double lo, double hi, double exponent,
                                      std::vector<double>& cuts) const;
+  // A mover's step, made and not yet stored.
+  struct Move {
+    std::size_t slot = 0;
+    double s = 0.0;
+    SurfacePoint ref;
+    Vec3 position;
+  };
   // Per-thread scratch of the surface step (and of line_centroid).
   struct alignas(64) Scratch {
+    std::vector<Move> moves;  // of the current chunk
     std::vector<double> cuts;
     std::vector<Vec3> ring_positions;
     std::vector<double> rho_ring;
@@ -110,8 +118,9 @@ class FeatureRelaxer {
   };
 
   bool surface_shift(const EvolvingMesh& e, const Mover& m, double exponent, double& shift, Scratch& w) const;
-  //! Moves one mover; true if it moved.
-  bool step_one(EvolvingMesh& e, const FeatureStepOptions& options, Mover& mv, Scratch& w) const;
+  //! One mover's step; true if it moves, to `move`.
+  bool step_one(const EvolvingMesh& e, const FeatureStepOptions& options, const Mover& mv, Scratch& w,
+                Move& move) const;
   void colour_movers(const HalfedgeMesh& mesh);
   bool colours_valid_ = false;
 
