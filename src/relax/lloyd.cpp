@@ -848,7 +848,7 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
   // With more than one thread, a chunk's moves are stored together at its end (no vertex of a
   // class reads another of it, so the result is the same): stores between the steps, into cache
   // lines that another thread has read, made the two-thread Lloyd phase 3-6% slower. With one
-  // thread the copy costs 1-2%.
+  // thread the copy costs 1.5-2.5%.
   const bool batch_moves = pool.size() > 1;
   auto store = [&](Index v, const SurfacePoint& ref, const Vec3& position) {
     mesh.refs[v] = ref;
