@@ -7,8 +7,10 @@ on the same inputs at the same vertex count, then prints Markdown tables of medi
 resident memory per process (measured from outside by bench_driver_measure, like /usr/bin/time), the
 CLI's per-stage times from its JSON report, and quality measured for both outputs by the same code,
 `isoremesh stats OUT --ref IN --json` (average and minimum angle, two-sided Hausdorff distance relative
-to the input's bounding-box diagonal). Outputs are deterministic, so quality is measured once per case;
-the driver checks that every isoremesh output of a case, with either thread count, is byte-identical.
+to the input's bounding-box diagonal). The small cases also run with one thread pinned to each of two
+CPUs (--per-core), to show each core's relaxation time beside the two-thread one. Outputs are
+deterministic, so quality is measured once per case; the driver checks that every isoremesh output of a
+case, with any thread count or pinning, is byte-identical.
 """
 
 import argparse
