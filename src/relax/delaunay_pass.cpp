@@ -1,7 +1,7 @@
 // Parallel detection of non-Delaunay edges, then serial flips (paper §4.4 flip rule,
 // ALGORITHM.md §8.3, §13). The angle test is sin(α + β) < −sin(tolerance), written as
 // |u1×v1|(u2·v2) + (u1·v1)|u2×v2| against the product of the four edge lengths, as in
-// restore_delaunay(); each face's three corners share one cross product in the parallel pass.
+// restore_delaunay(). The parallel pass tests each edge on its own; the serial flips test again.
 #include "relax/delaunay_pass.h"
 
 #include <algorithm>
@@ -14,7 +14,6 @@ namespace {
 
 constexpr double kTolerance = 1e-12;  // radians above π (restore_delaunay's default)
 constexpr int kMaxSweeps = 100;
-constexpr std::size_t kFacesPerTask = 1024;
 constexpr std::size_t kEdgesPerTask = 2048;
 
 // The flip test for the edge (a, b) with opposite vertices c (face a, b, c) and d (face b, a, d).
@@ -39,44 +38,15 @@ bool flip_keeps_orientation(const Vec3& a, const Vec3& b, const Vec3& c, const V
 
 std::size_t restore_delaunay_parallel(HalfedgeMesh& mesh, const std::vector<Vec3>& positions,
                                       WorkerPool& pool, FlipScratch& scratch, std::vector<Index>* flipped) {
-  const Index num_faces = mesh.faces_size();
-  const Index num_halfedges = mesh.halfedges_size();
-  const Index num_edges = num_halfedges / 2;
+  const Index num_edges = mesh.halfedges_size() / 2;
   const double sin_tolerance = std::sin(kTolerance);
-  scratch.sine.resize(num_halfedges);
-  scratch.cosine.resize(num_halfedges);
-  scratch.lengths.resize(num_halfedges);
   if (scratch.queued.size() != num_edges) scratch.queued.assign(num_edges, 0);
 
-  // Per face: for each half-edge, the terms of the corner opposite to it.
-  const std::size_t face_tasks = (num_faces + kFacesPerTask - 1) / kFacesPerTask;
-  pool.run(face_tasks, [&](std::size_t task, int) {
-    const Index end = static_cast<Index>(std::min<std::size_t>(num_faces, (task + 1) * kFacesPerTask));
-    for (Index f = static_cast<Index>(task * kFacesPerTask); f < end; ++f) {
-      if (mesh.is_deleted_face(f)) continue;
-      const Index h0 = mesh.face_halfedge(f);
-      const Index h1 = mesh.next(h0);
-      const Index h2 = mesh.next(h1);
-      const Vec3& a = positions[mesh.from_vertex(h0)];
-      const Vec3& b = positions[mesh.to_vertex(h0)];
-      const Vec3& c = positions[mesh.to_vertex(h1)];
-      const Vec3 ab = b - a, bc = c - b, ca = a - c;
-      const double s = norm(cross(ab, bc));
-      const double lab = squared_norm(ab), lbc = squared_norm(bc), lca = squared_norm(ca);
-      // Corner c (opposite a->b): u = a − c, v = b − c; corner a (opposite b->c): u = b − a,
-      // v = c − a; corner b (opposite c->a): u = c − b, v = a − b.
-      scratch.sine[h0] = s;
-      scratch.cosine[h0] = -dot(ca, bc);
-      scratch.lengths[h0] = lca * lbc;
-      scratch.sine[h1] = s;
-      scratch.cosine[h1] = -dot(ab, ca);
-      scratch.lengths[h1] = lab * lca;
-      scratch.sine[h2] = s;
-      scratch.cosine[h2] = -dot(bc, ab);
-      scratch.lengths[h2] = lbc * lab;
-    }
-  });
-
+  // Each task tests its own range of edges and writes only its candidate list: no per-half-edge
+  // terms in shared arrays, whose cache lines (half-edges of faces that the other threads take)
+  // would move between the cores. The exact test runs only where an opposite angle is obtuse
+  // (a negative dot product): with both acute, sin(α + β) > 0 and the edge is Delaunay, and
+  // most edges of a relaxed mesh are such.
   const std::size_t edge_tasks = (num_edges + kEdgesPerTask - 1) / kEdgesPerTask;
   scratch.candidates.resize(edge_tasks);
   pool.run(edge_tasks, [&](std::size_t task, int) {
@@ -87,8 +57,12 @@ std::size_t restore_delaunay_parallel(HalfedgeMesh& mesh, const std::vector<Vec3
       const Index h = HalfedgeMesh::edge_halfedge(e);
       if (mesh.is_deleted_halfedge(h) || mesh.is_boundary_edge(h) || mesh.is_feature_edge(h)) continue;
       const Index o = HalfedgeMesh::opposite(h);
-      const double lhs = scratch.sine[h] * scratch.cosine[o] + scratch.cosine[h] * scratch.sine[o];
-      if (lhs < -sin_tolerance * std::sqrt(scratch.lengths[h] * scratch.lengths[o])) out.push_back(e);
+      const Vec3& a = positions[mesh.from_vertex(h)];
+      const Vec3& b = positions[mesh.to_vertex(h)];
+      const Vec3& c = positions[mesh.to_vertex(mesh.next(h))];
+      const Vec3& d = positions[mesh.to_vertex(mesh.next(o))];
+      if (dot(a - c, b - c) >= 0.0 && dot(b - d, a - d) >= 0.0) continue;
+      if (is_non_delaunay(a, b, c, d, sin_tolerance)) out.push_back(e);
     }
   });
 

@@ -1,6 +1,6 @@
 // Delaunay restoration between Lloyd iterations (ALGORITHM.md §9 "restore local Delaunay", §13
 // "Flips between passes"): the same flip rule and guards as restore_delaunay() of the mesh
-// stage, but the non-Delaunay edges are found in parallel from per-face terms, so that the
+// stage, but the non-Delaunay edges are found in a parallel pass over the edges, so that the
 // serial part only touches the few edges that actually flip.
 #pragma once
 
@@ -15,9 +15,6 @@ namespace isoremesh::relaxation {
 
 //! Reusable storage for restore_delaunay_parallel (sized on first use).
 struct FlipScratch {
-  std::vector<double> sine;     //!< per half-edge: |u × v| at the corner opposite to it
-  std::vector<double> cosine;   //!< per half-edge: u · v at that corner
-  std::vector<double> lengths;  //!< per half-edge: |u|²·|v|² at that corner
   std::vector<std::uint8_t> queued;
   std::vector<std::vector<Index>> candidates;  //!< per task
 };
