@@ -467,12 +467,54 @@ std::vector<std::uint8_t> free_vertices(const EvolvingMesh& e) {
   return free;
 }
 
+// Two halves of E for the threads: the vertices below and above the median coordinate along the
+// axis whose median plane cuts the fewest edges. The colour classes list each half's vertices
+// together, so that with two threads (the first claims chunks from the front, the other from the
+// back) each thread moves the vertices of its own half and reads the other's only along the cut:
+// a ring read of a position the other core has just written, and the other core's next store to
+// that line, each wait for the line to move between the cores. Splitting by vertex number instead
+// cuts 4-5 times as many edges (Igea). Within a class the order does not change the result.
+std::vector<std::uint8_t> halves(const EvolvingMesh& e, const std::vector<std::uint8_t>& free) {
+  const HalfedgeMesh& m = e.mesh;
+  const Index nv = m.vertices_size();
+  std::vector<double> coordinate;
+  coordinate.reserve(nv);
+  std::array<double, 3> median{};
+  for (int axis = 0; axis < 3; ++axis) {
+    coordinate.clear();
+    for (Index v = 0; v < nv; ++v)
+      if (free[v]) coordinate.push_back(e.positions[v][axis]);
+    if (coordinate.empty()) return {};
+    const auto mid = coordinate.begin() + static_cast<std::ptrdiff_t>(coordinate.size() / 2);
+    std::nth_element(coordinate.begin(), mid, coordinate.end());
+    median[static_cast<std::size_t>(axis)] = *mid;
+  }
+  std::array<std::size_t, 3> cuts{};
+  for (Index h = 0; h < m.halfedges_size(); h += 2) {
+    if (m.is_deleted_halfedge(h)) continue;
+    const Vec3& a = e.positions[m.from_vertex(h)];
+    const Vec3& b = e.positions[m.to_vertex(h)];
+    for (int axis = 0; axis < 3; ++axis) {
+      const double cut = median[static_cast<std::size_t>(axis)];
+      if ((a[axis] < cut) != (b[axis] < cut)) ++cuts[static_cast<std::size_t>(axis)];
+    }
+  }
+  const auto best = std::min_element(cuts.begin(), cuts.end()) - cuts.begin();
+  const int axis = static_cast<int>(best);
+  const double cut = median[static_cast<std::size_t>(best)];
+  std::vector<std::uint8_t> side(nv, 0);
+  for (Index v = 0; v < nv; ++v) side[v] = e.positions[v][axis] < cut ? 0 : 1;
+  return side;
+}
+
 // A greedy colouring of the free vertices (fixed vertices never move and need none): no two
 // adjacent free vertices share a colour. Kept valid across flips by recolouring an endpoint of
 // each new edge that joins two vertices of one colour.
 class Coloring {
  public:
-  Coloring(const HalfedgeMesh& m, const std::vector<std::uint8_t>& free) : m_(m), free_(free) {
+  //! side: per vertex 0 or 1 (see members()); empty = all 0.
+  Coloring(const HalfedgeMesh& m, const std::vector<std::uint8_t>& free, std::vector<std::uint8_t> side)
+      : m_(m), free_(free), side_(std::move(side)) {
     color_.assign(m.vertices_size(), kNoColor);
     for (Index v = 0; v < m.vertices_size(); ++v)
       if (free[v]) color_[v] = smallest_free_color(v);
@@ -494,7 +536,7 @@ class Coloring {
   }
 
   [[nodiscard]] std::size_t classes() const { return class_start_.size() - 1; }
-  //! The vertices of colour class k, ascending.
+  //! The vertices of colour class k: those of side 0 ascending, then those of side 1 ascending.
   [[nodiscard]] std::span<const Index> members(std::size_t k) const {
     return {vertices_.data() + class_start_[k], class_start_[k + 1] - class_start_[k]};
   }
@@ -533,11 +575,15 @@ class Coloring {
     vertices_.resize(class_start_[k]);
     std::vector<std::size_t> fill(class_start_.begin(), class_start_.end() - 1);
     for (Index v = 0; v < color_.size(); ++v)
-      if (color_[v] != kNoColor) vertices_[fill[color_[v]]++] = v;
+      if (color_[v] != kNoColor && (side_.empty() || side_[v] == 0)) vertices_[fill[color_[v]]++] = v;
+    if (side_.empty()) return;
+    for (Index v = 0; v < color_.size(); ++v)
+      if (color_[v] != kNoColor && side_[v] != 0) vertices_[fill[color_[v]]++] = v;
   }
 
   const HalfedgeMesh& m_;
   const std::vector<std::uint8_t>& free_;
+  std::vector<std::uint8_t> side_;
   std::vector<std::uint16_t> color_;
   std::vector<std::size_t> class_start_;
   std::vector<Index> vertices_;
@@ -698,7 +744,11 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
   relaxation::MeshBvh mesh_bvh;  // E's BVH for the pins, the snap and the gap repair, refitted between passes
   std::vector<Index> flipped;
   std::optional<Coloring> coloring;
-  if (colored) coloring.emplace(mesh.mesh, free);
+  // Halves only where the order within a class cannot matter: the patch relocator's cache learns
+  // in processing order.
+  if (colored)
+    coloring.emplace(mesh.mesh, free,
+                     relocator->publish_interval() == 0 ? halves(mesh, free) : std::vector<std::uint8_t>{});
   std::optional<relaxation::FeatureRelaxer> feature_relaxer;  // set up below
   auto flip = [&] {
     const auto t0 = Clock::now();
