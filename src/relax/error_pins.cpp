@@ -29,6 +29,8 @@ constexpr double kFocusReach = 2.0;
 // rim's vertices within a spoke.
 constexpr std::size_t kMinTriesPerPass = 256;
 constexpr std::size_t kTriesPerSnap = 8;
+// A probe region of at least this many vertices of R is measured in two halves on the pool.
+constexpr std::size_t kParallelRegion = 48;
 
 // The vertices of R off its boundary and feature lines that no triangle of the current mesh
 // covers within `ratio` times its mean edge length, farthest first (ties by index), each with
@@ -223,7 +225,7 @@ PinStats pin_far_points(EvolvingMesh& e, const ReferenceMesh& r, const std::vect
   return stats;
 }
 
-ErrorProbe::ErrorProbe(const ReferenceMesh& r) : r_(r), walk_(r) {}
+ErrorProbe::ErrorProbe(const ReferenceMesh& r, WorkerPool* pool) : r_(r), walk_(r), pool_(pool) {}
 
 const std::vector<Index>& ErrorProbe::gather(Index start_a, Index start_b, const Vec3& centre_a,
                                              double radius_a, const Vec3& centre_b, double radius_b) {
@@ -264,26 +266,54 @@ double ErrorProbe::worst_increase(const EvolvingMesh& e, Index v, const Vec3& y,
   auto distance2 = [](const Vec3& q, const Vec3& a, const Vec3& b, const Vec3& c) {
     return squared_norm(closest_point_on_triangle(q, a, b, c) - q);
   };
-  double worst = 0.0;
-  for (const Index q : region) {
-    const Vec3& z = r_.positions[q];
-    double d_old = std::numeric_limits<double>::infinity(), d_new = d_old;
-    for (std::size_t j = 0; j < n; ++j) {
-      const std::size_t jn = j + 1 < n ? j + 1 : 0;
-      d_old = std::min(d_old, distance2(z, x, ring_positions_[j], ring_positions_[jn]));
-      d_new = std::min(d_new, distance2(z, y, ring_positions_[j], ring_positions_[jn]));
+  // The largest increase over region[begin, end). A vertex counts or not on its own, so the
+  // maximum over parts of the region is the maximum over all of it.
+  auto scan = [&](std::size_t begin, std::size_t end) {
+    double worst = 0.0;
+    std::size_t nearest = 0;  // the new fan's triangle nearest to the last vertex looked at
+    for (std::size_t i = begin; i < end; ++i) {
+      const Index q = region[i];
+      const Vec3& z = r_.positions[q];
+      double d_old = std::numeric_limits<double>::infinity();
+      for (std::size_t j = 0; j < n; ++j) {
+        const std::size_t jn = j + 1 < n ? j + 1 : 0;
+        d_old = std::min(d_old, distance2(z, x, ring_positions_[j], ring_positions_[jn]));
+      }
+      // Only a vertex that is farther from the new fan than from the old one, and farther than
+      // `worst`, can raise it: stop as soon as one of the new fan's triangles is near enough,
+      // trying first the one nearest to the last vertex (the region's vertices come in walk
+      // order). The minimum does not depend on the order.
+      const double bound = std::max(worst, d_old);
+      double d_new = std::numeric_limits<double>::infinity();
+      bool near_new = false;
+      const std::size_t first = nearest;
+      for (std::size_t k = 0; k < n && !near_new; ++k) {
+        const std::size_t j = first + k < n ? first + k : first + k - n;
+        const std::size_t jn = j + 1 < n ? j + 1 : 0;
+        const double d = distance2(z, y, ring_positions_[j], ring_positions_[jn]);
+        if (d < d_new) {
+          d_new = d;
+          nearest = j;
+        }
+        near_new = !(d_new > bound);
+      }
+      if (near_new || !(d_new > bound)) continue;
+      // Farther from the new fan; the triangles around decide whether from the mesh too.
+      double d_rest = std::numeric_limits<double>::infinity();
+      for (const Index f : rest_) {
+        const auto t = m.face_vertices(f);
+        d_rest = std::min(d_rest, distance2(z, e.positions[t[0]], e.positions[t[1]], e.positions[t[2]]));
+        if (d_rest <= d_old) break;
+      }
+      if (d_rest > d_old) worst = std::max(worst, std::min(d_new, d_rest));
     }
-    if (!(d_new > d_old) || !(d_new > worst)) continue;
-    // Farther from the new fan; the triangles around decide whether from the mesh too.
-    double d_rest = std::numeric_limits<double>::infinity();
-    for (const Index f : rest_) {
-      const auto t = m.face_vertices(f);
-      d_rest = std::min(d_rest, distance2(z, e.positions[t[0]], e.positions[t[1]], e.positions[t[2]]));
-      if (d_rest <= d_old) break;
-    }
-    if (d_rest > d_old) worst = std::max(worst, std::min(d_new, d_rest));
-  }
-  return worst;
+    return worst;
+  };
+  if (pool_ == nullptr || pool_->size() < 2 || region.size() < kParallelRegion) return scan(0, region.size());
+  std::array<double, 2> part{};
+  const std::size_t half = region.size() / 2;
+  pool_->run(2, [&](std::size_t k, int) { part[k] = k == 0 ? scan(0, half) : scan(half, region.size()); });
+  return std::max(part[0], part[1]);
 }
 
 SnapStats snap_far_points(EvolvingMesh& e, const ReferenceMesh& r, const std::vector<std::uint8_t>& free,
@@ -309,7 +339,7 @@ SnapStats snap_far_points(EvolvingMesh& e, const ReferenceMesh& r, const std::ve
   BallGrid failed_grid(kFocusReach * cell);
   std::vector<Index> near, ring;
   std::vector<Vec3> ring_positions;
-  ErrorProbe probe(r);
+  ErrorProbe probe(r, &pool);
   const std::size_t max_tries = std::max(kMinTriesPerPass, kTriesPerSnap * max_snaps);
 
   for (const FarPoint& c : candidates) {

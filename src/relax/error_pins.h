@@ -48,10 +48,12 @@ PinStats pin_far_points(EvolvingMesh& mesh, const ReferenceMesh& reference,
 //! before and after the move (within the longest spoke of either fan, found by a walk over R
 //! from the faces under v and y), worst_increase() returns the largest squared distance to the
 //! fan and the triangles around it among those the move takes farther away; 0 if it takes none.
-//! Serial; keeps its scratch between calls.
+//! Keeps its scratch between calls; not for concurrent use. With `pool` (of two or more threads),
+//! a large region is measured in two halves on the pool, with the same result: worst_increase()
+//! must then not be called from one of the pool's tasks.
 class ErrorProbe {
  public:
-  explicit ErrorProbe(const ReferenceMesh& reference);
+  explicit ErrorProbe(const ReferenceMesh& reference, WorkerPool* pool = nullptr);
   //! v moved to y, a point of R on its face y_face.
   double worst_increase(const EvolvingMesh& mesh, Index v, const Vec3& y, Index y_face);
 
@@ -62,6 +64,7 @@ class ErrorProbe {
 
   const ReferenceMesh& r_;
   RegionWalk walk_;
+  WorkerPool* pool_;
   std::vector<Index> ring_, rest_;
   std::vector<Vec3> ring_positions_;
 };

@@ -305,7 +305,7 @@ GapStats repair_gaps(EvolvingMesh& e, const ReferenceMesh& r, const std::vector<
 
   SurfaceDescent& descent = descents[0];
   FlipProbe flip_probe(r);
-  ErrorProbe move_probe(r);
+  ErrorProbe move_probe(r, &pool);
   const double floor_sin2 = std::pow(std::sin(min_angle_deg * std::numbers::pi / 180.0), 2);
   auto normal_sum = [&](const Tri& t) {
     return r.face_normals[t.face[0]] + r.face_normals[t.face[1]] + r.face_normals[t.face[2]];

@@ -797,7 +797,7 @@ RelaxStats relax(EvolvingMesh& mesh, const ReferenceMesh& reference, const Relax
   auto run_snap = [&] {
     snapped.assign(nv, 0);
     const HalfedgeMesh& m = mesh.mesh;
-    relaxation::ErrorProbe probe(reference);
+    relaxation::ErrorProbe probe(reference, &pool);
     const double keep_sin2 = std::pow(std::sin(options.snap_min_angle_deg * std::numbers::pi / 180.0), 2);
     const double polish_sin2 = std::pow(std::sin(options.snap_polish_deg * std::numbers::pi / 180.0), 2);
     auto fan_min = [&](Index u) {

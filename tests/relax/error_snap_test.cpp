@@ -4,7 +4,7 @@
 // input vertices, their fans keep the angle floor and do not turn over, no input vertex ends up
 // farther than `gain` times the snapped distance because of a snap, the farthest input vertex
 // comes closer, a refusing `settle` leaves the mesh as it was, and any thread count gives the
-// same bits.
+// same bits (also for the probe of a move's error, which splits large regions on a pool).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -180,6 +180,26 @@ TEST(ErrorSnap, ProbeSeesNoIncreaseForAMoveInPlace) {
   relaxation::ErrorProbe probe(s.reference);
   for (Index v = 0; v < s.mesh.mesh.vertices_size(); v += 37)
     EXPECT_EQ(probe.worst_increase(s.mesh, v, s.mesh.positions[v], s.mesh.refs[v].face), 0.0);
+}
+
+// On a pool the probe measures large regions in two halves; the value must be the same bits.
+TEST(ErrorSnap, ProbeGivesTheSameOnAPool) {
+  Scene s = relaxed_spiky_sphere();
+  relaxation::WorkerPool pool(2);
+  relaxation::ErrorProbe serial(s.reference), parallel(s.reference, &pool);
+  int increases = 0;
+  const HalfedgeMesh& m = s.mesh.mesh;
+  for (Index v = 0; v < m.vertices_size(); v += 7) {
+    // v moved onto each neighbour in turn: far enough to take input vertices farther away.
+    m.for_each_outgoing(v, [&](Index h) {
+      const Index u = m.to_vertex(h);
+      const double a = serial.worst_increase(s.mesh, v, s.mesh.positions[u], s.mesh.refs[u].face);
+      const double b = parallel.worst_increase(s.mesh, v, s.mesh.positions[u], s.mesh.refs[u].face);
+      EXPECT_EQ(a, b) << "vertex " << v << " onto " << u;
+      if (a > 0.0) ++increases;
+    });
+  }
+  EXPECT_GT(increases, 100);
 }
 
 TEST(ErrorSnap, RelaxWithSnapBringsTheTipsCloser) {
