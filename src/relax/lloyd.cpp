@@ -518,30 +518,47 @@ class Coloring {
     color_.assign(m.vertices_size(), kNoColor);
     for (Index v = 0; v < m.vertices_size(); ++v)
       if (free[v]) color_[v] = smallest_free_color(v);
-    rebuild_classes();
+    // Visited in class order, so each class comes out sorted.
+    for (const int half : {0, 1})
+      for (Index v = 0; v < m.vertices_size(); ++v)
+        if (color_[v] != kNoColor && side_of(v) == half) {
+          if (color_[v] >= classes_.size()) classes_.resize(std::size_t{color_[v]} + 1);
+          classes_[color_[v]].push_back(v);
+        }
   }
 
-  //! Repairs the colouring after flips; `flipped` holds the new edges' half-edges.
+  //! Repairs the colouring after flips; `flipped` holds the new edges' half-edges. A recoloured
+  //! vertex moves from one sorted class to the other (a few per call: cheaper than rebuilding
+  //! the classes).
   void repair(const std::vector<Index>& flipped) {
-    bool changed = false;
+    const auto before = [this](Index a, Index b) { return this->before(a, b); };
     for (Index h : flipped) {
       const Index a = m_.from_vertex(h), b = m_.to_vertex(h);
       if (!free_[a] || !free_[b] || color_[a] != color_[b]) continue;
       const Index v = std::max(a, b);
+      std::vector<Index>& from = classes_[color_[v]];
+      from.erase(std::lower_bound(from.begin(), from.end(), v, before));
       color_[v] = kNoColor;
       color_[v] = smallest_free_color(v);
-      changed = true;
+      if (color_[v] >= classes_.size()) classes_.resize(std::size_t{color_[v]} + 1);
+      std::vector<Index>& to = classes_[color_[v]];
+      to.insert(std::lower_bound(to.begin(), to.end(), v, before), v);
     }
-    if (changed) rebuild_classes();
+    while (!classes_.empty() && classes_.back().empty()) classes_.pop_back();
   }
 
-  [[nodiscard]] std::size_t classes() const { return class_start_.size() - 1; }
+  [[nodiscard]] std::size_t classes() const { return classes_.size(); }
   //! The vertices of colour class k: those of side 0 ascending, then those of side 1 ascending.
-  [[nodiscard]] std::span<const Index> members(std::size_t k) const {
-    return {vertices_.data() + class_start_[k], class_start_[k + 1] - class_start_[k]};
-  }
+  [[nodiscard]] std::span<const Index> members(std::size_t k) const { return classes_[k]; }
 
  private:
+  [[nodiscard]] int side_of(Index v) const { return side_.empty() ? 0 : side_[v]; }
+  // The order within a class: by side, then by number.
+  [[nodiscard]] bool before(Index a, Index b) const {
+    const int sa = side_of(a), sb = side_of(b);
+    return sa != sb ? sa < sb : a < b;
+  }
+
   std::uint16_t smallest_free_color(Index v) {
     used_.clear();
     m_.for_each_outgoing(v, [&](Index h) {
@@ -559,34 +576,11 @@ class Coloring {
     return c;
   }
 
-  void rebuild_classes() {
-    std::uint16_t max_color = 0;
-    bool any = false;
-    for (std::uint16_t c : color_)
-      if (c != kNoColor) {
-        max_color = std::max(max_color, c);
-        any = true;
-      }
-    const std::size_t k = any ? std::size_t{max_color} + 1 : 0;
-    class_start_.assign(k + 1, 0);
-    for (std::uint16_t c : color_)
-      if (c != kNoColor) ++class_start_[std::size_t{c} + 1];
-    for (std::size_t i = 0; i < k; ++i) class_start_[i + 1] += class_start_[i];
-    vertices_.resize(class_start_[k]);
-    std::vector<std::size_t> fill(class_start_.begin(), class_start_.end() - 1);
-    for (Index v = 0; v < color_.size(); ++v)
-      if (color_[v] != kNoColor && (side_.empty() || side_[v] == 0)) vertices_[fill[color_[v]]++] = v;
-    if (side_.empty()) return;
-    for (Index v = 0; v < color_.size(); ++v)
-      if (color_[v] != kNoColor && side_[v] != 0) vertices_[fill[color_[v]]++] = v;
-  }
-
   const HalfedgeMesh& m_;
   const std::vector<std::uint8_t>& free_;
   std::vector<std::uint8_t> side_;
   std::vector<std::uint16_t> color_;
-  std::vector<std::size_t> class_start_;
-  std::vector<Index> vertices_;
+  std::vector<std::vector<Index>> classes_;
   std::vector<std::uint16_t> used_;
 };
 
