@@ -28,8 +28,10 @@ namespace isoremesh::relaxation {
 //! ball around p through the point found, reached over edges from it. Exact unless that ball
 //! meets R in several pieces (then an upper bound of the distance). With `enough2`, the search
 //! stops as soon as it has a point within sqrt(enough2) of p (an upper bound then).
-//! Keeps its visit stamps between calls; one instance per thread.
-class SurfaceDescent {
+//! Keeps its visit stamps between calls; one instance per thread. On cache lines of its own, so
+//! that the instances of different threads, side by side in a vector, do not share one (each
+//! call writes the visit counter and the queue).
+class alignas(64) SurfaceDescent {
  public:
   explicit SurfaceDescent(const ReferenceMesh& reference);
   struct Result {
