@@ -531,18 +531,18 @@ class Coloring {
   //! vertex moves from one sorted class to the other (a few per call: cheaper than rebuilding
   //! the classes).
   void repair(const std::vector<Index>& flipped) {
-    const auto before = [this](Index a, Index b) { return this->before(a, b); };
+    const auto in_order = [this](Index a, Index b) { return before(a, b); };
     for (Index h : flipped) {
       const Index a = m_.from_vertex(h), b = m_.to_vertex(h);
       if (!free_[a] || !free_[b] || color_[a] != color_[b]) continue;
       const Index v = std::max(a, b);
       std::vector<Index>& from = classes_[color_[v]];
-      from.erase(std::lower_bound(from.begin(), from.end(), v, before));
+      from.erase(std::lower_bound(from.begin(), from.end(), v, in_order));
       color_[v] = kNoColor;
       color_[v] = smallest_free_color(v);
       if (color_[v] >= classes_.size()) classes_.resize(std::size_t{color_[v]} + 1);
       std::vector<Index>& to = classes_[color_[v]];
-      to.insert(std::lower_bound(to.begin(), to.end(), v, before), v);
+      to.insert(std::lower_bound(to.begin(), to.end(), v, in_order), v);
     }
     while (!classes_.empty() && classes_.back().empty()) classes_.pop_back();
   }
